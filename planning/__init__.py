@@ -1,0 +1,58 @@
+"""Planning: grid maps, the navigation MDP, exact planners and route statistics.
+
+Imports nothing of navexplain's other packages and needs only NumPy.
+"""
+
+from planning.errors import (
+    MapError,
+    NavexplainError,
+    PolicyError,
+    UnknownMapError,
+    UnreachableDestinationError,
+)
+from planning.maps import CellKind, GridMap, bundled_map_names, format_map, load_map, parse_map
+from planning.mdp import MOVES, Action, GridMDP, Objective, SlipKind, Transition, TransitionModel
+from planning.solver import Plan, evaluate_policy, solve
+from planning.statistics import (
+    RouteStatistics,
+    RouteStep,
+    nominal_route,
+    policy_values,
+    reach_probability,
+    route_statistics,
+)
+
+__all__ = [
+    # the MDP
+    "MOVES",
+    "Action",
+    # maps
+    "CellKind",
+    "GridMDP",
+    "GridMap",
+    # errors
+    "MapError",
+    "NavexplainError",
+    "Objective",
+    # planners
+    "Plan",
+    "PolicyError",
+    # statistics
+    "RouteStatistics",
+    "RouteStep",
+    "SlipKind",
+    "Transition",
+    "TransitionModel",
+    "UnknownMapError",
+    "UnreachableDestinationError",
+    "bundled_map_names",
+    "evaluate_policy",
+    "format_map",
+    "load_map",
+    "nominal_route",
+    "parse_map",
+    "policy_values",
+    "reach_probability",
+    "route_statistics",
+    "solve",
+]

@@ -1,0 +1,53 @@
+"""The exception hierarchy: one base class, one subclass per kind of user mistake."""
+
+from __future__ import annotations
+
+__all__ = [
+    "MapError",
+    "NavexplainError",
+    "PolicyError",
+    "UnknownMapError",
+    "UnreachableDestinationError",
+]
+
+
+class NavexplainError(Exception):
+    """Base class of every error navexplain raises for bad input."""
+
+
+class MapError(NavexplainError):
+    """A map file is malformed; the message names the file, line and column.
+
+    Args:
+        message: what is wrong and, where possible, how to fix it.
+        source: the file (or ``"<string>"``) the map came from.
+        line: 1-based line in ``source``, or None when unknown.
+        column: 1-based column in ``source``, or None when unknown.
+    """
+
+    def __init__(
+        self, message: str, source: str = "<string>", line: int | None = None,
+        column: int | None = None,
+    ) -> None:
+        self.message = message
+        self.source = source
+        self.line = line
+        self.column = column
+        where = source
+        if line is not None:
+            where += f":{line}"
+            if column is not None:
+                where += f":{column}"
+        super().__init__(f"{where}: {message}")
+
+
+class UnknownMapError(NavexplainError):
+    """A map was named that is neither a file nor a bundled map."""
+
+
+class UnreachableDestinationError(NavexplainError):
+    """The destination cannot be reached with probability 1 from the start."""
+
+
+class PolicyError(NavexplainError):
+    """A policy given from outside does not fit the map (shape, action or blocked cell)."""

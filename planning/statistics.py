@@ -1,0 +1,179 @@
+"""Exact route statistics of any policy: nominal route, expected costs, reach probability.
+
+Everything here is computed exactly (linear algebra or iteration to a residual bound),
+never by sampling. For a proper policy ``pi`` and a per-entry cost ``c`` (the cost of a
+step that ends in ``s'``), the expected total cost to the destination solves
+
+    x(D) = 0,   x(s) = sum_s' P(s' | s, pi(s)) * (c(s') + x(s')).
+
+``c = 1`` gives E[steps] and ``c = crowded`` gives E[crowded entries].
+"""
+
+from __future__ import annotations
+
+from typing import NamedTuple
+
+import numpy as np
+
+from planning.errors import PolicyError
+from planning.mdp import Action, GridMDP
+
+__all__ = [
+    "RouteStatistics",
+    "RouteStep",
+    "nominal_route",
+    "policy_values",
+    "reach_probability",
+    "route_statistics",
+]
+
+_DENSE_LIMIT = 3000  # states up to which a dense direct solve is the fastest exact method
+_RESIDUAL_TOLERANCE = 1e-12
+
+
+class RouteStep(NamedTuple):
+    """One state of a route and the action the policy takes there."""
+
+    cell: int
+    action: Action
+
+
+class RouteStatistics(NamedTuple):
+    """Expected costs from one cell under a policy, and those of the nominal route."""
+
+    expected_steps: float
+    expected_crowded: float
+    nominal_steps: int
+    nominal_crowded: int
+
+
+def nominal_route(mdp: GridMDP, policy: np.ndarray, start: int | None = None
+                  ) -> tuple[RouteStep, ...]:
+    """The route the policy takes when every move reaches its intended cell.
+
+    Starts at ``start`` (default: the map's start) and ends with the destination and
+    ``STOP``.
+
+    Raises:
+        PolicyError: when the policy has no action on the way, or runs in a circle.
+    """
+    cell = mdp.start if start is None else int(start)
+    route, seen = [], set()
+    while True:
+        code = int(policy[cell])
+        if code < 0:
+            raise PolicyError(f"the policy has no action in cell {cell}: the destination "
+                              "is unreachable from there")
+        action = Action(code)
+        route.append(RouteStep(cell, action))
+        if action is Action.STOP:
+            return tuple(route)
+        seen.add(cell)
+        cell = mdp.move(cell, action)
+        if cell in seen:
+            raise PolicyError(f"the policy's nominal route runs in a circle at cell {cell}")
+
+
+def _policy_targets(mdp: GridMDP, policy: np.ndarray) -> list[tuple[np.ndarray, float]]:
+    """Per outcome kind: the cell each cell's policy move reaches, and its probability."""
+    moving = np.clip(policy.astype(np.int64), 0, 3)
+    rows = np.arange(mdp.num_cells)
+    return [(cells[rows, moving], probability) for cells, probability in mdp.slip_targets()]
+
+
+def _proper_cells(mdp: GridMDP, policy: np.ndarray,
+                  targets: list[tuple[np.ndarray, float]]) -> np.ndarray:
+    """Cells from which the policy reaches the destination with probability 1."""
+    acting = (policy >= 0) & (policy != Action.STOP)
+    # Reverse reachability: cells that can reach the destination with positive probability.
+    can_reach = np.zeros(mdp.num_cells, dtype=bool)
+    can_reach[mdp.destination] = True
+    while True:
+        grown = can_reach.copy()
+        for cells, _ in targets:
+            grown |= acting & can_reach[cells]
+        if np.array_equal(grown, can_reach):
+            break
+        can_reach = grown
+    # A cell is proper when no outcome ever leads to a cell that cannot reach it.
+    proper = can_reach.copy()
+    while True:
+        shrunk = proper.copy()
+        for cells, _ in targets:
+            shrunk &= ~acting | proper[cells]
+        if np.array_equal(shrunk, proper):
+            return proper
+        proper = shrunk
+
+
+def policy_values(mdp: GridMDP, policy: np.ndarray, entry_cost: np.ndarray) -> np.ndarray:
+    """Expected total ``entry_cost`` to the destination under ``policy``, for every cell.
+
+    Args:
+        mdp: the MDP.
+        policy: ``(num_cells,)`` ``Action`` codes, -1 where there is none.
+        entry_cost: ``(num_cells,)`` cost of a step that ends in each cell.
+
+    Returns:
+        ``(num_cells,)`` float array; ``inf`` where the policy is not proper.
+    """
+    targets = _policy_targets(mdp, policy)
+    proper = _proper_cells(mdp, policy, targets)
+    inside = proper.copy()
+    inside[mdp.destination] = False
+    states = np.flatnonzero(inside)
+    values = np.zeros(mdp.num_cells)
+    step_cost = np.zeros(mdp.num_cells)
+    for cells, probability in targets:
+        step_cost += probability * entry_cost[cells]
+    if states.size <= _DENSE_LIMIT:
+        index = np.full(mdp.num_cells, -1)
+        index[states] = np.arange(states.size)
+        matrix = np.eye(states.size)
+        for cells, probability in targets:
+            columns = index[cells[states]]
+            keep = columns >= 0
+            np.add.at(matrix, (np.flatnonzero(keep), columns[keep]), -probability)
+        values[states] = np.linalg.solve(matrix, step_cost[states])
+    else:
+        while True:
+            updated = step_cost.copy()
+            for cells, probability in targets:
+                updated += probability * values[cells]
+            residual = np.abs(updated[states] - values[states]).max(initial=0.0)
+            values[states] = updated[states]
+            if residual < _RESIDUAL_TOLERANCE * max(1.0, float(values.max())):
+                break
+    values[~proper] = np.inf
+    return values
+
+
+def route_statistics(mdp: GridMDP, policy: np.ndarray, cell: int | None = None
+                     ) -> RouteStatistics:
+    """E[steps] and E[crowded entries] from ``cell`` (default: the start), and the nominal ones."""
+    cell = mdp.start if cell is None else int(cell)
+    steps = policy_values(mdp, policy, np.ones(mdp.num_cells))
+    crowded = policy_values(mdp, policy, mdp.crowded)
+    route = nominal_route(mdp, policy, cell)
+    nominal_crowded = sum(int(mdp.crowded[step.cell]) for step in route[1:])
+    return RouteStatistics(float(steps[cell]), float(crowded[cell]), len(route) - 1,
+                           nominal_crowded)
+
+
+def reach_probability(mdp: GridMDP, policy: np.ndarray, steps: int,
+                      cell: int | None = None) -> float:
+    """Probability that the policy reaches the destination within ``steps`` steps from ``cell``."""
+    if steps < 0:
+        raise ValueError(f"steps must be non-negative, got {steps}")
+    targets = _policy_targets(mdp, policy)
+    distribution = np.zeros(mdp.num_cells)
+    distribution[mdp.start if cell is None else int(cell)] = 1.0
+    for _ in range(steps):
+        moved = np.zeros(mdp.num_cells)
+        moved[mdp.destination] = distribution[mdp.destination]
+        active = distribution.copy()
+        active[mdp.destination] = 0.0
+        for cells, probability in targets:
+            moved += np.bincount(cells, weights=probability * active, minlength=mdp.num_cells)
+        distribution = moved
+    return float(distribution[mdp.destination])

@@ -1,0 +1,52 @@
+"""Arguments shared by several commands, and printing a result as text or JSON."""
+
+from __future__ import annotations
+
+import argparse
+import json
+import sys
+
+__all__ = ["add_json_argument", "add_map_argument", "add_objective_argument",
+           "add_preference_arguments", "print_result"]
+
+OBJECTIVES = ("shortest", "safest", "balanced")
+
+
+def add_map_argument(parser: argparse.ArgumentParser) -> None:
+    """``MAP``: a map file's path or a bundled map's name."""
+    parser.add_argument("map", metavar="MAP",
+                        help="a map file (TOML) or a bundled map's name, e.g. 'paper'")
+
+
+def add_objective_argument(parser: argparse.ArgumentParser) -> None:
+    """``--objective``."""
+    parser.add_argument("--objective", default="shortest", choices=OBJECTIVES,
+                        help="what the plan optimises (default: shortest)")
+
+
+def add_preference_arguments(parser: argparse.ArgumentParser) -> None:
+    """The preference tuple: ``--objective --locality --specificity --corpus``."""
+    add_objective_argument(parser)
+    parser.add_argument("--locality", default="global",
+                        help="global | segment:FROM-TO | region:NAME | position:CELL "
+                             "(default: global)")
+    parser.add_argument("--specificity", default="all", choices=("all", "critical"),
+                        help="every state, or only the start, landmarks and destination")
+    parser.add_argument("--corpus", default="concrete",
+                        choices=("concrete", "landmark", "egocentric"),
+                        help="the vocabulary of the sentences (default: concrete)")
+
+
+def add_json_argument(parser: argparse.ArgumentParser) -> None:
+    """``--json``: print the result as one JSON document."""
+    parser.add_argument("--json", action="store_true",
+                        help="print a machine-readable JSON document instead of text")
+
+
+def print_result(args: argparse.Namespace, document: dict, text: str) -> None:
+    """Print ``document`` as JSON when ``--json`` was given, else ``text``."""
+    if getattr(args, "json", False):
+        json.dump(document, sys.stdout, indent=2, ensure_ascii=False)
+        sys.stdout.write("\n")
+    else:
+        sys.stdout.write(text.rstrip("\n") + "\n")

@@ -1,0 +1,66 @@
+"""The ``navexplain`` command line: parses arguments, calls the library, reports errors.
+
+Each command lives in ``sim/commands/<name>.py`` with a ``HELP`` line, an
+``add_arguments(parser)`` and a ``run(args) -> int``. Command modules import heavy
+dependencies (PyBullet, imageio) inside ``run``, so start-up stays fast.
+
+Exit codes: 0 success, 2 bad input (one line on stderr), 1 anything else.
+"""
+
+from __future__ import annotations
+
+import argparse
+import importlib
+import os
+import sys
+
+from planning.errors import NavexplainError
+
+__all__ = ["COMMANDS", "build_parser", "main"]
+
+#: The commands, in the order ``--help`` lists them.
+COMMANDS = ("plan",)  # grows as commands land: explain ask chat run execute demo calibrate bench
+
+EXIT_OK, EXIT_FAILURE, EXIT_BAD_INPUT = 0, 1, 2
+
+
+class _Parser(argparse.ArgumentParser):
+    """An argument parser whose usage errors are one line and exit code 2."""
+
+    def error(self, message: str) -> None:  # type: ignore[override]
+        self.exit(EXIT_BAD_INPUT, f"{self.prog}: error: {message} (see {self.prog} --help)\n")
+
+
+def build_parser() -> argparse.ArgumentParser:
+    """The parser of every command."""
+    parser = _Parser(prog="navexplain", description="Personalized explanations of a robot's "
+                     "path plan, and its execution in a PyBullet simulation.")
+    commands = parser.add_subparsers(dest="command", metavar="COMMAND", required=True,
+                                     parser_class=_Parser)
+    for name in COMMANDS:
+        module = importlib.import_module(f"sim.commands.{name}")
+        sub = commands.add_parser(name, help=module.HELP, description=module.HELP)
+        module.add_arguments(sub)
+        sub.set_defaults(handler=module.run)
+    return parser
+
+
+def main(argv: list[str] | None = None) -> int:
+    """Run the command line; returns the exit code."""
+    args = build_parser().parse_args(argv)
+    try:
+        return int(args.handler(args) or EXIT_OK)
+    except NavexplainError as error:
+        print(f"navexplain: error: {error}", file=sys.stderr)
+        return EXIT_BAD_INPUT
+    except KeyboardInterrupt:
+        print("navexplain: interrupted; nothing half-written was left behind", file=sys.stderr)
+        return EXIT_FAILURE
+    except BrokenPipeError:
+        return EXIT_FAILURE
+    except Exception as error:  # a bug, not the user's mistake: one line, traceback on request
+        if os.environ.get("NAVEXPLAIN_DEBUG"):
+            raise
+        print(f"navexplain: internal error: {type(error).__name__}: {error} (set "
+              "NAVEXPLAIN_DEBUG=1 for a traceback)", file=sys.stderr)
+        return EXIT_FAILURE
