@@ -1,0 +1,39 @@
+"""Explanation: preferences, Algorithm 1 with three corpora, answers to questions, narration.
+
+Imports ``planning`` only (no PyBullet).
+"""
+
+from explanation.errors import PreferenceError, QuestionError
+from explanation.explain import (
+    Coverage,
+    Explanation,
+    Sentence,
+    basic_explanation,
+    explain,
+    find_states,
+)
+from explanation.narration import ExecutedStep, narrate
+from explanation.preference import Corpus, Locality, LocalityKind, Preference, Specificity
+from explanation.questions import Answer, QuestionKind, answer, questions
+
+__all__ = [
+    "Answer",
+    "Corpus",
+    "Coverage",
+    "ExecutedStep",
+    "Explanation",
+    "Locality",
+    "LocalityKind",
+    "Preference",
+    "PreferenceError",
+    "QuestionError",
+    "QuestionKind",
+    "Sentence",
+    "Specificity",
+    "answer",
+    "basic_explanation",
+    "explain",
+    "find_states",
+    "narrate",
+    "questions",
+]

@@ -1,0 +1,34 @@
+"""The explanation layer's user mistakes, subclasses of planning's ``NavexplainError``."""
+
+from __future__ import annotations
+
+import difflib
+from collections.abc import Iterable
+
+from planning.errors import NavexplainError
+
+__all__ = ["PreferenceError", "QuestionError", "suggestion"]
+
+
+class PreferenceError(NavexplainError):
+    """A preference element is not one of the allowed values, or does not fit the map/route."""
+
+
+class QuestionError(NavexplainError):
+    """A question does not follow any template the system can answer."""
+
+
+def suggestion(word: str, allowed: Iterable[str]) -> str:
+    """A "; did you mean 'x'?" hint for ``word`` among ``allowed``, or a list of them.
+
+    Example:
+        >>> suggestion("highway", ["highways", "alleyways"])
+        "; did you mean 'highways'?"
+    """
+    allowed = list(allowed)
+    close = difflib.get_close_matches(word, allowed, n=1, cutoff=0.6)
+    if close:
+        return f"; did you mean '{close[0]}'?"
+    if not allowed:
+        return ""
+    return "; expected one of: " + ", ".join(allowed)
