@@ -13,12 +13,20 @@ robot can slip into, each once, marking those sentences as off-route.
 from __future__ import annotations
 
 import enum
+from collections import deque
+from collections.abc import Iterable
 from dataclasses import dataclass
+from typing import NamedTuple
 
-from explanation.preference import Preference
-from planning import Action, Plan
+import numpy as np
 
-__all__ = ["Coverage", "Explanation", "Sentence", "basic_explanation", "explain", "find_states"]
+from explanation.corpus import RouteContext, find_corpus, route_context
+from explanation.errors import PreferenceError
+from explanation.preference import LocalityKind, Preference, Specificity, resolve_place
+from planning import Action, GridMap, Plan
+
+__all__ = ["Coverage", "Explanation", "Sentence", "WalkStep", "basic_explanation", "explain",
+           "find_states", "walk"]
 
 
 class Coverage(enum.Enum):
@@ -26,6 +34,14 @@ class Coverage(enum.Enum):
 
     NOMINAL = "nominal"
     CONTINGENCY = "contingency"
+
+
+class WalkStep(NamedTuple):
+    """One state of the walk, the robot's heading on arriving there, and whether it is off-route."""
+
+    cell: int
+    heading: Action | None
+    off_route: bool
 
 
 @dataclass(frozen=True)
@@ -81,17 +97,166 @@ class Explanation:
         return not self.sentences
 
 
-def find_states(plan: Plan, preference: Preference) -> frozenset[int]:
-    """findStates(S, lo, sp): the states the preference selects."""
-    raise NotImplementedError
+def walk(plan: Plan, coverage: Coverage = Coverage.NOMINAL) -> tuple[WalkStep, ...]:
+    """The ordered walk of Algorithm 1 (its queue Q), each state once.
+
+    The nominal route comes first, in order; with ``Coverage.CONTINGENCY`` the walk then
+    goes on breadth-first through every state the robot can slip into under the policy
+    (successors in the order intended, stay, left, right, back). The heading on arriving is
+    the direction of the move that got the robot there.
+    """
+    context = route_context(plan)
+    steps = [WalkStep(step.cell, context.route_heading(step.cell), False)
+             for step in context.route]
+    if coverage is Coverage.CONTINGENCY:
+        visited = set(context.position)
+        queue = deque(context.position)
+        while queue:
+            cell = queue.popleft()
+            action = plan.action(cell)
+            if action is None or action is Action.STOP:
+                continue
+            for next_cell, _, slip in plan.mdp.successors(cell, action):
+                if next_cell not in visited:
+                    visited.add(next_cell)
+                    queue.append(next_cell)
+                    steps.append(WalkStep(next_cell, slip.direction(action), True))
+    return tuple(steps)
+
+
+def segment_cells(context: RouteContext, start: str, end: str) -> tuple[int, ...]:
+    """The route cells from place ``start`` to place ``end``, both included.
+
+    Raises:
+        PreferenceError: when an end is not on the route or comes after the other; the
+            message lists the segments that exist.
+    """
+    grid_map = context.grid_map
+    ends = [resolve_place(start, grid_map), resolve_place(end, grid_map)]
+    for written, cell in zip((start, end), ends, strict=True):
+        if not context.is_on_route(cell):
+            raise PreferenceError(
+                f"segment:{start}-{end}: {_describe(grid_map, cell, written)} is not on the "
+                f"{context.plan.objective.value} route; {_existing_segments(context)}")
+    first, last = (context.position[cell] for cell in ends)
+    if first > last:
+        raise PreferenceError(
+            f"segment:{start}-{end}: the route passes {_describe(grid_map, ends[1], end)} "
+            f"before {_describe(grid_map, ends[0], start)}; did you mean "
+            f"segment:{end}-{start}?")
+    return tuple(step.cell for step in context.route[first:last + 1])
+
+
+def _describe(grid_map: GridMap, cell: int, written: str) -> str:
+    name = grid_map.place_name(cell)
+    return f"{name} (cell {cell})" if name and not written.isdigit() else f"cell {cell}"
+
+
+def _existing_segments(context: RouteContext) -> str:
+    named = [step.cell for step in context.route
+             if context.grid_map.place_name(step.cell) is not None]
+    words = [_segment_word(context.grid_map.place_name(cell)) for cell in named]
+    pairs = [f"segment:{a}-{b}" for i, a in enumerate(words) for b in words[i + 1:]]
+    cells = " ".join(str(step.cell) for step in context.route)
+    return (f"segments that exist: {', '.join(pairs)} (or any two cells of the route in "
+            f"order: {cells})")
+
+
+def _segment_word(name: str) -> str:
+    return name[4:] if name.startswith("the ") else name
+
+
+def find_states(plan: Plan, preference: Preference,
+                states: Iterable[int] | None = None) -> frozenset[int]:
+    """findStates(S, lo, sp) of Algorithm 1: the states of ``S`` the preference selects.
+
+    Args:
+        plan: the plan (its route defines segments).
+        preference: locality and specificity are used.
+        states: ``S``; default every cell from which the plan reaches the destination.
+
+    Returns:
+        ``S`` restricted to the locality (the whole of it, the route segment, the region or
+        the one position) and, for ``critical``, to the start, landmarks and destination.
+
+    Raises:
+        PreferenceError: for a segment that is not on the route, or names not on the map.
+    """
+    grid_map = plan.mdp.grid_map
+    locality = preference.locality
+    locality.check(grid_map)
+    if states is None:
+        states = np.flatnonzero(np.isfinite(plan.values))
+    selected = {int(cell) for cell in states}
+    if locality.kind is LocalityKind.SEGMENT:
+        selected &= set(segment_cells(route_context(plan), locality.start, locality.end))
+    elif locality.kind is LocalityKind.REGION:
+        selected &= set(grid_map.regions[locality.target])
+    elif locality.kind is LocalityKind.POSITION:
+        selected &= {resolve_place(locality.target, grid_map)}
+    if preference.specificity is Specificity.CRITICAL:
+        selected &= grid_map.critical_cells
+    return frozenset(selected)
 
 
 def explain(plan: Plan, preference: Preference,
             coverage: Coverage = Coverage.NOMINAL) -> Explanation:
-    """Algorithm 1: the explanation of ``plan`` worded for ``preference``."""
-    raise NotImplementedError
+    """Algorithm 1: the explanation of ``plan`` worded for ``preference``.
+
+    Walks the states (see ``walk``), keeps those ``find_states`` selects, and instantiates
+    the template tau(V, s, a) = "The robot <a> in <s>." with the corpus's vocabulary V.
+
+    Raises:
+        PreferenceError: for a segment not on the route (the message suggests those that
+            exist). A region the route never enters gives an empty explanation.
+
+    Example:
+        >>> from planning import GridMDP, Objective, load_map, solve
+        >>> plan = solve(GridMDP(load_map("paper")), Objective.SHORTEST)
+        >>> preference = Preference.parse(locality="segment:landmark-destination")
+        >>> explain(plan, preference).texts()[:2]
+        ['The robot moves east in grid 12.', 'The robot moves north in grid 13.']
+    """
+    context = route_context(plan)
+    vocabulary = find_corpus(preference.corpus)
+    steps = walk(plan, coverage)
+    selected = find_states(plan, preference, (step.cell for step in steps))
+    sentences = []
+    for cell, heading, off_route in steps:
+        if cell in selected:
+            action = plan.action(cell)
+            words = vocabulary.words(context, cell, action, heading, off_route)
+            sentences.append(Sentence(cell, action, heading, off_route, *words))
+    return Explanation(plan, preference, coverage, tuple(sentences))
+
+
+_TIMES = {1: "", 2: " twice", 3: " three times", 4: " four times", 5: " five times",
+          6: " six times", 7: " seven times", 8: " eight times", 9: " nine times"}
 
 
 def basic_explanation(plan: Plan) -> str:
-    """The study's baseline: one statement of the robot's actions, no reasoning."""
-    raise NotImplementedError
+    """The study's baseline: one statement of the robot's choice of actions, no reasoning.
+
+    Runs of the same move are counted ("east twice"); the statement is the same whatever
+    the preference (not personalized).
+
+    Example:
+        >>> from planning import GridMDP, Objective, load_map, solve
+        >>> basic_explanation(solve(GridMDP(load_map("paper")), Objective.SHORTEST))
+        'The robot moves east twice, north twice, east, north, east and north, and stops at \
+the destination in grid 4.'
+    """
+    route = route_context(plan).route
+    runs: list[list] = []
+    for step in route[:-1]:
+        if runs and runs[-1][0] is step.action:
+            runs[-1][1] += 1
+        else:
+            runs.append([step.action, 1])
+    moves = [action.word + _TIMES.get(count, f" {count} times")
+             for action, count in runs]
+    destination = route[-1].cell
+    if not moves:
+        return f"The robot is already at the destination in grid {destination} and stops."
+    listed = moves[0] if len(moves) == 1 else ", ".join(moves[:-1]) + " and " + moves[-1]
+    return f"The robot moves {listed}, and stops at the destination in grid {destination}."

@@ -1,0 +1,250 @@
+"""findCorpus(co) of Algorithm 1: the vocabularies that word a (state, action) pair.
+
+A vocabulary turns the data of one sentence (the state, the action, the robot's heading
+on arriving, whether the state is off the nominal route) into two phrases, the action
+("moves east") and the place with its preposition ("in grid 12"), which the template
+"The robot <action> <place>." joins (paper section III-C):
+
+* ``concrete``: cardinal directions and cell ids, "moves east in grid 12";
+* ``landmark``: the high-level world of the paper's Figure 2, named places (the map's
+  ``place_name``: "the start", "the landmark", a ``[names]`` entry), the corridor and the
+  crowded passage: "moves along the corridor in the start", "moves into the crowded
+  passage in the landmark", "moves to the destination from the corridor". A plain cell of
+  the route is placed between the named places around it ("on the way from the start to
+  the landmark"), an off-route one by the nearest named place ("near the landmark");
+* ``egocentric``: turns relative to the robot's heading (the direction of its last move),
+  "turns left in grid 22", "goes straight in grid 21"; with no heading yet (at the start)
+  the robot "sets off east from grid 20".
+"""
+
+from __future__ import annotations
+
+import functools
+from collections import deque
+from typing import NamedTuple
+
+from explanation.preference import Corpus
+from planning import Action, CellKind, GridMap, Plan, RouteStep, nominal_route
+
+__all__ = [
+    "RouteContext",
+    "Vocabulary",
+    "Wording",
+    "base_form",
+    "find_corpus",
+    "gerund",
+    "route_context",
+    "third_person",
+]
+
+
+class Wording(NamedTuple):
+    """The words of one sentence: the action ("moves east") and the place ("in grid 12")."""
+
+    action: str
+    place: str
+
+
+# The verbs the vocabularies use: third person -> (base form, gerund).
+_VERBS = {
+    "moves": ("move", "moving"),
+    "goes": ("go", "going"),
+    "turns": ("turn", "turning"),
+    "sets": ("set", "setting"),
+    "stops": ("stop", "stopping"),
+    "leaves": ("leave", "leaving"),
+    "stays": ("stay", "staying"),
+}
+_THIRD_PERSON = {base: third for third, (base, _) in _VERBS.items()}
+
+
+def _swap_verb(phrase: str, form: int) -> str:
+    verb, _, rest = phrase.partition(" ")
+    if verb in _VERBS:
+        verb = _VERBS[verb][form]
+    return f"{verb} {rest}".strip()
+
+
+def base_form(phrase: str) -> str:
+    """"moves east" -> "move east" (the form questions use)."""
+    return _swap_verb(phrase, 0)
+
+
+def gerund(phrase: str) -> str:
+    """"moves east" -> "moving east"."""
+    return _swap_verb(phrase, 1)
+
+
+def third_person(phrase: str) -> str:
+    """"move east" -> "moves east" (the form sentences use)."""
+    verb, _, rest = phrase.partition(" ")
+    return f"{_THIRD_PERSON.get(verb, verb)} {rest}".strip()
+
+
+class RouteContext:
+    """What the vocabularies need to know about a plan: its nominal route and headings.
+
+    Attributes:
+        plan: the plan.
+        grid_map: its map.
+        route: the nominal route, the destination last.
+        position: cell -> index on the route.
+    """
+
+    def __init__(self, plan: Plan) -> None:
+        self.plan = plan
+        self.grid_map: GridMap = plan.mdp.grid_map
+        self.route: tuple[RouteStep, ...] = nominal_route(plan.mdp, plan.policy)
+        self.position = {step.cell: index for index, step in enumerate(self.route)}
+        self._named_positions = [index for index, step in enumerate(self.route)
+                                 if self.grid_map.place_name(step.cell) is not None]
+
+    def is_on_route(self, cell: int) -> bool:
+        """Whether ``cell`` is on the nominal route."""
+        return int(cell) in self.position
+
+    def route_heading(self, cell: int) -> Action | None:
+        """The heading on arriving in a route cell: the previous step's action (None first)."""
+        index = self.position[int(cell)]
+        return None if index == 0 else self.route[index - 1].action
+
+    def places_around(self, cell: int) -> tuple[str, str]:
+        """The named places on the route before and after a plain route cell."""
+        index = self.position[int(cell)]
+        before = max(i for i in self._named_positions if i < index)
+        after = min(i for i in self._named_positions if i > index)
+        names = (self.grid_map.place_name(self.route[before].cell),
+                 self.grid_map.place_name(self.route[after].cell))
+        return names  # type: ignore[return-value]  # both are named by construction
+
+    @functools.cached_property
+    def nearest_place(self) -> dict[int, str]:
+        """Free cell -> the nearest named place by moves (ties: the first found, BFS order)."""
+        mdp = self.plan.mdp
+        named = [c for c in range(self.grid_map.num_cells)
+                 if self.grid_map.is_free(c) and self.grid_map.place_name(c) is not None]
+        nearest = {cell: self.grid_map.place_name(cell) for cell in named}
+        queue = deque(named)
+        while queue:
+            cell = queue.popleft()
+            for next_cell in mdp.neighbours[cell]:
+                next_cell = int(next_cell)
+                if next_cell not in nearest:
+                    nearest[next_cell] = nearest[cell]
+                    queue.append(next_cell)
+        return nearest  # type: ignore[return-value]
+
+
+@functools.lru_cache(maxsize=16)
+def route_context(plan: Plan) -> RouteContext:
+    """The (cached) route context of a plan."""
+    return RouteContext(plan)
+
+
+class Vocabulary:
+    """A corpus's words for actions and places; subclasses define the two phrases."""
+
+    corpus: Corpus
+
+    def words(self, context: RouteContext, state: int, action: Action,
+              heading: Action | None, off_route: bool) -> Wording:
+        """The action and place phrases of the sentence about ``action`` in ``state``."""
+        return Wording(self.action_words(context, state, action, heading),
+                       self.place_words(context, state, action, heading, off_route))
+
+    def action_words(self, context: RouteContext, state: int, action: Action,
+                     heading: Action | None) -> str:
+        """The action phrase, third person: "moves east"."""
+        raise NotImplementedError
+
+    def place_words(self, context: RouteContext, state: int, action: Action,
+                    heading: Action | None, off_route: bool) -> str:
+        """The place phrase with its preposition: "in grid 12"."""
+        return f"in grid {state}"
+
+
+class ConcreteVocabulary(Vocabulary):
+    """Cardinal directions and cell ids: "moves east in grid 12"."""
+
+    corpus = Corpus.CONCRETE
+
+    def action_words(self, context: RouteContext, state: int, action: Action,
+                     heading: Action | None) -> str:
+        """The cardinal move ("moves east"), or "stops" at the destination."""
+        return "stops" if action is Action.STOP else f"moves {action.word}"
+
+
+class EgocentricVocabulary(Vocabulary):
+    """Turns relative to the robot's heading: "turns left in grid 22"."""
+
+    corpus = Corpus.EGOCENTRIC
+
+    def action_words(self, context: RouteContext, state: int, action: Action,
+                     heading: Action | None) -> str:
+        """Relative to the heading: "goes straight", "turns left"; "sets off east" first."""
+        if action is Action.STOP:
+            return "stops"
+        if heading is None or heading is Action.STOP:
+            return f"sets off {action.word}"
+        return {heading: "goes straight", heading.left: "turns left",
+                heading.right: "turns right", heading.back: "turns around"}[action]
+
+    def place_words(self, context: RouteContext, state: int, action: Action,
+                    heading: Action | None, off_route: bool) -> str:
+        """The cell ("in grid 12"); "from grid 20" when setting off."""
+        setting_off = action is not Action.STOP and (heading is None or heading is Action.STOP)
+        return f"from grid {state}" if setting_off else f"in grid {state}"
+
+
+def _area(kind: CellKind) -> str:
+    return "the crowded passage" if kind.is_crowded else "the corridor"
+
+
+class LandmarkVocabulary(Vocabulary):
+    """Named places, the corridor and the crowded passage (the paper's high-level corpus)."""
+
+    corpus = Corpus.LANDMARK
+
+    def action_words(self, context: RouteContext, state: int, action: Action,
+                     heading: Action | None) -> str:
+        """By what the move enters: "moves to the landmark", "moves along the corridor"..."""
+        if action is Action.STOP:
+            return "stops"
+        grid_map = context.grid_map
+        target = context.plan.mdp.move(state, action)
+        if target == state:
+            return "stays put"
+        name = grid_map.place_name(target)
+        if name is not None:
+            return f"moves to {name}"
+        leaving_crowd = grid_map.is_crowded(state)
+        if grid_map.is_crowded(target):
+            return ("moves through the crowded passage" if leaving_crowd
+                    else "moves into the crowded passage")
+        return "leaves the crowded passage" if leaving_crowd else "moves along the corridor"
+
+    def place_words(self, context: RouteContext, state: int, action: Action,
+                    heading: Action | None, off_route: bool) -> str:
+        """A named place ("in the start"), else where on the route or near what the cell is."""
+        grid_map = context.grid_map
+        name = grid_map.place_name(state)
+        if name is not None:
+            return f"in {name}"
+        target = context.plan.mdp.move(state, action)
+        if action is not Action.STOP and target != state and grid_map.place_name(target):
+            # "moves to the landmark on the way to the landmark" would say it twice.
+            return f"from {_area(grid_map.kind(state))}"
+        if not off_route and context.is_on_route(state):
+            before, after = context.places_around(state)
+            return f"on the way from {before} to {after}"
+        nearest = context.nearest_place.get(state)
+        return f"near {nearest}" if nearest else f"in {_area(grid_map.kind(state))}"
+
+
+_VOCABULARIES = {vocabulary.corpus: vocabulary for vocabulary in
+                 (ConcreteVocabulary(), LandmarkVocabulary(), EgocentricVocabulary())}
+
+
+def find_corpus(corpus: Corpus) -> Vocabulary:
+    """findCorpus(co): the vocabulary V of a corpus."""
+    return _VOCABULARIES[corpus]
