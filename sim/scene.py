@@ -12,11 +12,10 @@ Heading convention:
     -pi/2 south (``action_heading``).
 
 Scene contents (the paper's Figure 2 colours):
-    * one static collision plane for the floor, with a mid-grey visual slab under the map
-      whose gaps between the tiles read as grid lines;
+    * one static collision plane for the floor (not drawn: the tiles cover it);
     * visual-only floor tiles, merged into one mesh per colour so that a 50x50 map is a
       handful of bodies: white corridor, red crowded passage, blue start and destination,
-      white landmark tiles each with a gold star;
+      white landmark tiles each with a gold star; thin grey grid lines between the cells;
     * obstacles as near-black 1 m boxes with collision shapes (the robot bumps into them);
     * a border wall around the map, with collision shapes.
 
@@ -66,13 +65,18 @@ OBSTACLE_HEIGHT = 0.5
 #: Height and thickness of the border wall (outside the map's square), in metres.
 WALL_HEIGHT = 0.3
 WALL_THICKNESS = 0.1
-#: Fraction of a cell a tile covers; the rest shows the grey floor as grid lines.
-TILE_FRACTION = 0.94
-#: Height of the tiles and of the landmark stars above the floor (visual only).
+#: Fraction of a cell a tile covers (the renderer draws the grid lines, so tiles touch).
+TILE_FRACTION = 1.0
+#: Width of the grid lines drawn between cells, in metres.
+GRID_LINE_WIDTH = 0.025
+#: Heights above the floor of the visual-only layers: tiles, grid lines, landmark stars.
 _TILE_Z = 0.002
+_GRID_Z = 0.004
 _STAR_Z = 0.004
 #: Outer and inner radius of a landmark star, as fractions of a cell.
 _STAR_OUTER, _STAR_INNER = 0.36, 0.15
+#: Triangles per mesh piece: at most 3 vertices each keeps a piece under PyBullet's limit.
+_MAX_MESH_TRIANGLES = 30_000
 
 #: RGBA colours of the scene, by what they show; the renderer's legend uses the same ones.
 COLOURS: Mapping[str, tuple[float, float, float, float]] = MappingProxyType({
@@ -82,7 +86,7 @@ COLOURS: Mapping[str, tuple[float, float, float, float]] = MappingProxyType({
     "landmark": (1.0, 0.76, 0.05, 1.0),
     "obstacle": (0.10, 0.10, 0.12, 1.0),
     "wall": (0.30, 0.31, 0.34, 1.0),
-    "floor": (0.55, 0.56, 0.58, 1.0),
+    "grid": (0.62, 0.64, 0.68, 1.0),
 })
 _TILE_COLOUR = {
     CellKind.CORRIDOR: "corridor",
@@ -137,9 +141,11 @@ class Scene:
     Attributes:
         client: the PyBullet physics client id the bodies live in.
         grid_map: the map the scene was built from.
-        floor: body id of the floor (collision plane, grey visual slab).
-        tiles: colour name (a key of ``COLOURS``) -> body id of its merged tile mesh.
-        stars: body id of the merged landmark stars, or None when the map has none.
+        floor: body id of the floor (a collision plane at z = 0, not drawn).
+        tiles: colour name (a key of ``COLOURS``) -> body ids of its merged tile mesh (one
+            body up to 100x100 cells; larger maps split a mesh into pieces).
+        grid: body ids of the merged grid lines.
+        stars: body ids of the merged landmark stars (empty when the map has none).
         obstacles: obstacle cell id -> body id of its box.
         walls: body ids of the four border walls (north, south, east, west).
     """
@@ -147,8 +153,9 @@ class Scene:
     client: int
     grid_map: GridMap
     floor: int
-    tiles: Mapping[str, int]
-    stars: int | None
+    tiles: Mapping[str, tuple[int, ...]]
+    grid: tuple[int, ...]
+    stars: tuple[int, ...]
     obstacles: Mapping[int, int]
     walls: tuple[int, int, int, int]
 
@@ -168,8 +175,15 @@ class Scene:
     @property
     def body_ids(self) -> tuple[int, ...]:
         """Every body of the scene, in creation order."""
-        stars = () if self.stars is None else (self.stars,)
-        return (self.floor, *self.tiles.values(), *stars, *self.obstacles.values(), *self.walls)
+        tiles = tuple(body for bodies in self.tiles.values() for body in bodies)
+        return (self.floor, *tiles, *self.grid, *self.stars, *self.obstacles.values(),
+                *self.walls)
+
+    @property
+    def floor_bodies(self) -> frozenset[int]:
+        """The bodies drawn at floor level: tiles, grid lines and stars."""
+        tiles = (body for bodies in self.tiles.values() for body in bodies)
+        return frozenset((*tiles, *self.grid, *self.stars))
 
 
 def build_scene(client: int, grid_map: GridMap) -> Scene:
@@ -182,35 +196,39 @@ def build_scene(client: int, grid_map: GridMap) -> Scene:
     import pybullet as p
 
     width, height = grid_map.num_cols * CELL_SIZE, grid_map.num_rows * CELL_SIZE
-    floor = _create_floor(p, client, width, height)
+    floor = _create_floor(p, client)
     tiles = {}
     for colour in dict.fromkeys(_TILE_COLOUR.values()):
         kinds = [kind for kind, name in _TILE_COLOUR.items() if name == colour]
         cells = np.flatnonzero(np.isin(grid_map.kinds.ravel(), kinds))
         if cells.size:
-            tiles[colour] = _create_mesh_body(
+            tiles[colour] = _create_mesh_bodies(
                 p, client, _tile_mesh(grid_map, cells), COLOURS[colour], _TILE_Z)
+    grid = _create_mesh_bodies(p, client, _grid_mesh(grid_map), COLOURS["grid"], _GRID_Z)
     landmarks = grid_map.landmarks
-    stars = (_create_mesh_body(p, client, _star_mesh(grid_map, landmarks), COLOURS["landmark"],
-                               _STAR_Z) if landmarks else None)
+    stars = (_create_mesh_bodies(p, client, _star_mesh(grid_map, landmarks),
+                                 COLOURS["landmark"], _STAR_Z) if landmarks else ())
     obstacle_cells = grid_map.cells_of_kind(CellKind.OBSTACLE)
     obstacles = dict(zip(obstacle_cells, _create_obstacles(p, client, grid_map, obstacle_cells),
                          strict=True))
     walls = _create_walls(p, client, width, height)
-    return Scene(client, grid_map, floor, MappingProxyType(tiles), stars,
+    return Scene(client, grid_map, floor, MappingProxyType(tiles), grid, stars,
                  MappingProxyType(obstacles), walls)
 
 
 # -- bodies ---------------------------------------------------------------------------------
-def _create_floor(p, client: int, width: float, height: float) -> int:
-    """A static collision plane at z = 0 with a grey slab under the map as its visual."""
-    margin = WALL_THICKNESS
+def _create_floor(p, client: int) -> int:
+    """A static collision plane at z = 0, not drawn: the tiles and obstacles cover it.
+
+    Rendering cost grows with the pixels each shape covers, so the floor is not drawn
+    under the tiles a second time.
+    """
     collision = p.createCollisionShape(p.GEOM_PLANE, physicsClientId=client)
-    visual = p.createVisualShape(
-        p.GEOM_BOX, halfExtents=[width / 2 + margin, height / 2 + margin, 0.005],
-        visualFramePosition=[width / 2, height / 2, -0.005], rgbaColor=COLOURS["floor"],
-        physicsClientId=client)
-    floor = p.createMultiBody(0, collision, visual, [0, 0, 0], physicsClientId=client)
+    # A body without a visual is drawn from its collision shape (here an endless plane,
+    # the costliest shape to render), so the floor gets a 1 cm cube hidden under the map.
+    hidden = p.createVisualShape(p.GEOM_BOX, halfExtents=[0.005] * 3,
+                                 visualFramePosition=[0.5, 0.5, -0.1], physicsClientId=client)
+    floor = p.createMultiBody(0, collision, hidden, [0, 0, 0], physicsClientId=client)
     p.changeDynamics(floor, -1, lateralFriction=FLOOR_LATERAL_FRICTION,
                      rollingFriction=FLOOR_ROLLING_FRICTION,
                      spinningFriction=FLOOR_SPINNING_FRICTION, restitution=0.0,
@@ -218,14 +236,30 @@ def _create_floor(p, client: int, width: float, height: float) -> int:
     return floor
 
 
-def _create_mesh_body(p, client: int, mesh: tuple[np.ndarray, np.ndarray],
-                      colour: tuple[float, ...], z: float) -> int:
-    """A static visual-only body of one triangle mesh (vertices, triangle indices)."""
+def _create_mesh_bodies(p, client: int, mesh: tuple[np.ndarray, np.ndarray],
+                        colour: tuple[float, ...], z: float) -> tuple[int, ...]:
+    """Static visual-only bodies showing one triangle mesh (vertices, triangle indices).
+
+    The mesh is split into pieces of at most ``_MAX_MESH_VERTICES`` vertices, PyBullet's
+    limit per shape being a little above 100 000; a 100x100 map needs one piece per layer.
+    """
     vertices, indices = mesh
-    visual = p.createVisualShape(p.GEOM_MESH, vertices=vertices.tolist(),
-                                 indices=indices.ravel().tolist(), rgbaColor=colour,
-                                 physicsClientId=client)
-    return p.createMultiBody(0, -1, visual, [0, 0, z], physicsClientId=client)
+    bodies = []
+    for first in range(0, len(indices), _MAX_MESH_TRIANGLES):
+        triangles = indices[first:first + _MAX_MESH_TRIANGLES]
+        used = np.unique(triangles)
+        renumber = np.zeros(len(vertices), dtype=np.int64)
+        renumber[used] = np.arange(used.size)
+        piece = vertices[used]
+        # Explicit upward normals: without them the mesh is lit by the ambient term alone.
+        normals = np.zeros_like(piece)
+        normals[:, 2] = 1.0
+        visual = p.createVisualShape(p.GEOM_MESH, vertices=piece.tolist(),
+                                     indices=renumber[triangles].ravel().tolist(),
+                                     normals=normals.tolist(), rgbaColor=colour,
+                                     physicsClientId=client)
+        bodies.append(p.createMultiBody(0, -1, visual, [0, 0, z], physicsClientId=client))
+    return tuple(bodies)
 
 
 def _tile_mesh(grid_map: GridMap, cells: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
@@ -234,11 +268,32 @@ def _tile_mesh(grid_map: GridMap, cells: np.ndarray) -> tuple[np.ndarray, np.nda
     half = TILE_FRACTION * CELL_SIZE / 2
     centre_x = (cols + 0.5) * CELL_SIZE
     centre_y = (grid_map.num_rows - rows - 0.5) * CELL_SIZE
-    corners = np.array([(-half, -half), (half, -half), (half, half), (-half, half)])
-    vertices = np.zeros((cells.size, 4, 3))
-    vertices[:, :, 0] = centre_x[:, None] + corners[:, 0]
-    vertices[:, :, 1] = centre_y[:, None] + corners[:, 1]
-    first = 4 * np.arange(cells.size)[:, None]
+    return _rectangles_mesh(np.stack([centre_x - half, centre_y - half,
+                                      centre_x + half, centre_y + half], axis=1))
+
+
+def _grid_mesh(grid_map: GridMap) -> tuple[np.ndarray, np.ndarray]:
+    """Thin quads along every cell border, one per cell edge.
+
+    One quad per edge rather than per line: the CPU renderer scans each triangle's
+    bounding box, which for a long line slanted by the perspective would be large.
+    """
+    rows, cols, half = grid_map.num_rows, grid_map.num_cols, GRID_LINE_WIDTH / 2
+    # (x0, y0, x1, y1) of each edge: vertical edges then horizontal ones.
+    xs, ys = np.meshgrid(np.arange(cols + 1), np.arange(rows), indexing="ij")
+    vertical = np.stack([xs - half, ys, xs + half, ys + 1], axis=-1).reshape(-1, 4)
+    xs, ys = np.meshgrid(np.arange(cols), np.arange(rows + 1), indexing="ij")
+    horizontal = np.stack([xs, ys - half, xs + 1, ys + half], axis=-1).reshape(-1, 4)
+    return _rectangles_mesh(np.concatenate([vertical, horizontal]) * CELL_SIZE)
+
+
+def _rectangles_mesh(rectangles: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Two upward-facing triangles per axis-aligned rectangle ``(x0, y0, x1, y1)``."""
+    x0, y0, x1, y1 = rectangles.T
+    vertices = np.zeros((len(rectangles), 4, 3))
+    vertices[:, :, 0] = np.stack([x0, x1, x1, x0], axis=1)
+    vertices[:, :, 1] = np.stack([y0, y0, y1, y1], axis=1)
+    first = 4 * np.arange(len(rectangles))[:, None]
     indices = first + np.array([0, 1, 2, 0, 2, 3])  # counter-clockwise seen from above
     return vertices.reshape(-1, 3), indices
 
