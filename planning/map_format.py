@@ -1,0 +1,417 @@
+r"""The TOML map format: ``parse_map`` and its mirror ``format_map``.
+
+A map file is TOML with a ``layout`` multi-line string (one row per line, one symbol per
+cell, cells separated by spaces; legend in ``planning.grid``) and the optional keys
+``name``, ``description``, ``[regions]`` (region name -> list of cell ids) and ``[names]``
+(cell id as a string key -> place name)::
+
+    name = "tiny"
+    layout = '''
+    S . x
+    # L D
+    '''
+
+    [regions]
+    highways = [0, 1]
+
+    [names]
+    "5" = "the kitchen"
+
+Every problem is a ``MapError`` naming the file, line and column (1-based, in characters).
+
+Speed: the layout of a big map is most of the file. When it is a triple-quoted string
+without escapes (every bundled and formatted map), its body is cut out before ``tomllib``
+reads the rest, and it is parsed as bytes with NumPy (a 1000x1000 map in a few tens of
+milliseconds); any other form goes through ``tomllib`` as a whole, with the same result.
+"""
+
+from __future__ import annotations
+
+import datetime
+import difflib
+import json
+import re
+import tomllib
+from pathlib import Path
+
+import numpy as np
+
+from planning.errors import MapError
+from planning.grid import CellKind, GridMap
+
+__all__ = ["format_map", "parse_map"]
+
+_KNOWN_KEYS = ("name", "description", "layout", "regions", "names")
+_LEGEND = ". corridor, x crowded, # obstacle, S start, D destination, L landmark"
+_UNKNOWN_CODE = 255
+# Byte -> kind code, to read a whole layout in one vectorised lookup.
+_CODE_OF_BYTE = np.full(256, _UNKNOWN_CODE, dtype=np.uint8)
+for _kind in CellKind:
+    _CODE_OF_BYTE[ord(_kind.symbol)] = _kind
+# Kind code -> symbol byte, to write a layout in one lookup.
+_BYTE_OF_CODE = np.array([ord(kind.symbol) for kind in CellKind], dtype=np.uint8)
+# Byte -> whether it separates cells (space, tab, line end).
+_IS_BLANK = np.zeros(256, dtype=bool)
+_IS_BLANK[[ord(" "), ord("\t"), ord("\r"), ord("\n")]] = True
+_TOML_POSITION = re.compile(r"\s*\(at line (\d+), column (\d+)\)")
+_TRIPLE_LAYOUT = re.compile(r"^[ \t]*layout[ \t]*=[ \t]*(\"\"\"|''')", re.MULTILINE)
+
+
+class _Locator:
+    """Turns character offsets and keys of a map file's text into (line, column)."""
+
+    def __init__(self, text: str, source: str) -> None:
+        self.text = text
+        self.source = source
+        self.line_starts = np.array([0] + [m.end() for m in re.finditer("\n", text)])
+        self.layout_span = (0, 0)  # the layout's body, where no key is searched
+
+    def position(self, offset: int) -> tuple[int, int]:
+        """1-based (line, column) of the character at ``offset``."""
+        line = int(np.searchsorted(self.line_starts, offset, side="right"))
+        return line, offset - int(self.line_starts[line - 1]) + 1
+
+    def error(self, message: str, offset: int | None) -> MapError:
+        """A MapError at ``offset`` (the start of the file when None)."""
+        return MapError(message, self.source, *self.position(offset or 0))
+
+    def key_offset(self, key: str, table: str | None = None) -> int | None:
+        """Offset of ``key = ...`` (bare, quoted or dotted) at the top level or in ``[table]``.
+
+        Falls back to the table's header, then None. Matches inside the layout are skipped.
+        """
+        forms = "|".join(re.escape(form) for form in (key, json.dumps(key), f"'{key}'"))
+        start, end = 0, len(self.text)
+        if table is not None:
+            header = self._search(rf"^[ \t]*\[[ \t]*{re.escape(table)}[ \t]*\]", 0, end)
+            dotted = self._search(rf"^[ \t]*{re.escape(table)}[ \t]*\.[ \t]*(?:{forms})"
+                                  r"[ \t]*=", 0, end)
+            if header is None:
+                return _key_start(dotted) if dotted is not None else self.key_offset(table)
+            start = header.end()
+            following = self._search(r"^[ \t]*\[", start, end)
+            end = following.start() if following else end
+        else:
+            first_table = self._search(r"^[ \t]*\[", 0, end)
+            end = first_table.start() if first_table else end
+        match = self._search(rf"^[ \t]*(?:{forms})[ \t]*=", start, end)
+        if match is None:
+            return start if table is not None else None
+        return _key_start(match)
+
+    def value_offset(self, key_offset: int | None) -> int | None:
+        """Offset of the value after ``key =`` at ``key_offset``."""
+        if key_offset is None:
+            return None
+        match = re.compile(r"[^=\n]*=[ \t]*").match(self.text, key_offset)
+        return match.end() if match else key_offset
+
+    def item_offset(self, list_offset: int | None, index: int) -> int | None:
+        """Offset of item ``index`` of the TOML array that starts at ``list_offset``."""
+        if list_offset is None:
+            return None
+        item = re.compile(r"""\s+|#[^\n]*|[,\[]|"(?:[^"\\\n]|\\.)*"|'[^'\n]*'|[^\s,\[\]#]+""")
+        offset, seen = list_offset + 1, 0
+        while offset < len(self.text) and self.text[offset] != "]":
+            match = item.match(self.text, offset)
+            if match is None:
+                break
+            if match[0][0] not in " \t\r\n#,[":
+                if seen == index:
+                    return offset
+                seen += 1
+            offset = match.end()
+        return list_offset
+
+    def _search(self, pattern: str, start: int, end: int) -> re.Match | None:
+        """First match of ``pattern`` in ``text[start:end]`` outside the layout's body."""
+        regex = re.compile(pattern, re.MULTILINE)
+        body_start, body_end = self.layout_span
+        for part_start, part_end in ((start, min(end, body_start)), (max(start, body_end), end)):
+            if part_start < part_end:
+                match = regex.search(self.text, part_start, part_end)
+                if match:
+                    return match
+        return None
+
+
+def _key_start(match: re.Match) -> int:
+    """Offset of the key in a ``key =`` match (after the indentation)."""
+    return match.start() + len(match[0]) - len(match[0].lstrip())
+
+
+def parse_map(text: str, source: str = "<string>") -> GridMap:
+    r"""Parse a map from the text of a TOML map file.
+
+    Args:
+        text: the file's contents.
+        source: the file name used in error messages; its stem is the map's default name.
+
+    Returns:
+        The map.
+
+    Raises:
+        MapError: naming the file, line and column of the first problem found.
+
+    Example:
+        >>> grid_map = parse_map("layout = '''\nS . x\n# L D\n'''")
+        >>> grid_map.start, grid_map.destination, grid_map.landmarks
+        (0, 5, (4,))
+    """
+    locator = _Locator(text, source)
+    document, layout_offset = _read_toml(text, locator)
+    for key in document:
+        if key not in _KNOWN_KEYS:
+            hint = difflib.get_close_matches(key, _KNOWN_KEYS, n=1)
+            suggestion = (f"did you mean '{hint[0]}'?" if hint
+                          else f"the keys are {', '.join(_KNOWN_KEYS)}")
+            raise locator.error(f"unknown key '{key}'; {suggestion}", locator.key_offset(key))
+    for key, expected in (("name", str), ("description", str), ("layout", str),
+                          ("regions", dict), ("names", dict)):
+        if key in document and not isinstance(document[key], expected):
+            what = "a string" if expected is str else f"a table: [{key}]"
+            raise locator.error(f"'{key}' must be {what}, got {_describe(document[key])}",
+                                locator.value_offset(locator.key_offset(key)))
+    if "layout" not in document:
+        raise locator.error('no \'layout\' key: add layout = """ ... """ with one row of '
+                            "cells per line", 0)
+    if layout_offset is None:  # escapes or a one-line string: find it in the text if we can
+        found = text.find(document["layout"], locator.key_offset("layout") or 0)
+        layout_offset = found if found >= 0 and document["layout"] else None
+    kinds = _parse_layout(document["layout"], layout_offset, locator)
+    regions = _parse_regions(document.get("regions", {}), kinds, locator)
+    names = _parse_names(document.get("names", {}), kinds, locator)
+    default_name = Path(source).stem if source != "<string>" else ""
+    return GridMap(kinds, document.get("name", default_name), document.get("description", ""),
+                   regions, names, source)
+
+
+def _read_toml(text: str, locator: _Locator) -> tuple[dict, int | None]:
+    """The TOML document, and the offset of the layout's first character when it was cut out.
+
+    A triple-quoted layout without escapes is replaced by as many newlines as it has (so
+    later line numbers stay right) before ``tomllib`` reads the text; when the result shows
+    the cut was not the document's ``layout`` key, the whole text is read normally.
+    """
+    cut = _cut_layout(text)
+    if cut is not None:
+        blanked, body_start, body_end = cut
+        try:
+            document = tomllib.loads(blanked)
+        except tomllib.TOMLDecodeError:
+            document = None  # report the error of the untouched text below
+        placeholder = "\n" * text.count("\n", body_start, body_end)
+        if document is not None and document.get("layout") == placeholder[1:]:
+            trimmed = body_start + (1 if text.startswith("\n", body_start) else
+                                    2 if text.startswith("\r\n", body_start) else 0)
+            document["layout"] = text[trimmed:body_end]
+            locator.layout_span = (body_start, body_end)
+            return document, trimmed
+    try:
+        document = tomllib.loads(text)
+    except tomllib.TOMLDecodeError as error:
+        message = str(error)
+        position = _TOML_POSITION.search(message)
+        detail = _TOML_POSITION.sub("", message).strip().rstrip(".")
+        if position is None:  # "at end of document": point after the last character
+            raise locator.error(f"not valid TOML: {detail}", len(text)) from None
+        raise MapError(f"not valid TOML: {detail}", locator.source, int(position[1]),
+                       int(position[2])) from None
+    return document, None
+
+
+def _cut_layout(text: str) -> tuple[str, int, int] | None:
+    """``(text with the layout's body blanked, body start, body end)``, or None."""
+    match = _TRIPLE_LAYOUT.search(text)
+    if match is None:
+        return None
+    quote = match[1]
+    body_start = match.end()
+    body_end = text.find(quote, body_start)
+    if body_end < 0 or text.startswith(quote[0], body_end + 3):
+        return None  # unterminated, or quotes inside the body: let tomllib decide
+    if quote == '"""' and "\\" in text[body_start:body_end]:
+        return None  # escapes change the value: let tomllib decode them
+    placeholder = "\n" * text.count("\n", body_start, body_end)
+    return text[:body_start] + placeholder + text[body_end:], body_start, body_end
+
+
+def _describe(value: object) -> str:
+    """A TOML value's type in words, for 'expected X, got Y' messages."""
+    if isinstance(value, bool):
+        return f"a boolean ({str(value).lower()})"
+    if isinstance(value, int | float):
+        return f"a number ({value})"
+    if isinstance(value, str):
+        return f"a string ({json.dumps(value, ensure_ascii=False)[:40]})"
+    if isinstance(value, list):
+        return "an array"
+    if isinstance(value, dict):
+        return "a table"
+    if isinstance(value, datetime.date | datetime.time):
+        return f"a date or time ({value})"
+    return type(value).__name__
+
+
+def _parse_layout(layout: str, offset: int | None, locator: _Locator) -> np.ndarray:
+    """The ``(rows, cols)`` kind codes of a layout whose first character is at ``offset``.
+
+    Vectorised over the layout's characters: a cell is a non-blank character between
+    blanks (spaces, tabs, line ends); rows are the lines that hold cells.
+    """
+    layout_key = locator.key_offset("layout")
+
+    def fail(message: str, index: int | None) -> MapError:
+        at_key = index is None or offset is None  # positions inside an escaped string: key
+        return locator.error(message, layout_key if at_key else offset + index)
+
+    # One byte per character ("?" stands for a non-ASCII one), so indices are offsets.
+    data = np.frombuffer(layout.encode("ascii", "replace"), dtype=np.uint8)
+    is_cell = ~_IS_BLANK[data]
+    cells = np.flatnonzero(is_cell)
+    if cells.size == 0:
+        raise fail("the layout has no rows: write one row of cells per line", None)
+    problems = []  # (index, message): the first in the layout is reported
+    glued = np.flatnonzero(is_cell[:-1] & is_cell[1:])
+    if glued.size:
+        index = int(glued[0])
+        token = re.match(r"\S+", layout[index:])[0]  # type: ignore[index]
+        problems.append((index, f"cells are single symbols separated by spaces, got "
+                                f"'{token}' (legend: {_LEGEND})"))
+    codes = _CODE_OF_BYTE[data[cells]]
+    unknown = np.flatnonzero(codes == _UNKNOWN_CODE)
+    if unknown.size:
+        index = int(cells[unknown[0]])
+        problems.append((index, f"unknown cell symbol {layout[index]!r}; the legend is "
+                                f"{_LEGEND}"))
+    # Cells before each line end give the cells of each line; rows are non-empty lines.
+    line_ends = np.flatnonzero(data == ord("\n"))
+    bounds = np.concatenate(([0], np.searchsorted(cells, line_ends), [cells.size]))
+    per_line = np.diff(bounds)
+    row_starts = bounds[:-1][per_line > 0]
+    counts = per_line[per_line > 0]
+    width = int(counts[0])
+    ragged = np.flatnonzero(counts != width)
+    if ragged.size:
+        row = int(ragged[0])
+        count = int(counts[row])
+        last = int(cells[row_starts[row] + min(count, width + 1) - 1])
+        index = last if count > width else last + 1
+        problems.append((index, f"row {row + 1} has {count} cells but row 1 has {width}; all "
+                                "rows must be the same length"))
+    if problems:
+        index, message = min(problems, key=lambda problem: problem[0])
+        raise fail(message, index)
+    kinds = codes.reshape(len(row_starts), width)
+    for kind in (CellKind.START, CellKind.DESTINATION):
+        found = np.flatnonzero(codes == kind)
+        what = f"{kind.name.lower()} '{kind.symbol}'"
+        if found.size == 0:
+            raise fail(f"the layout has no {what}; put exactly one in it", None)
+        if found.size > 1:
+            first_row, first_col = divmod(int(found[0]), width)
+            raise fail(f"a second {what} (the first is at row {first_row + 1}, column "
+                       f"{first_col + 1} of the layout); a map has exactly one",
+                       int(cells[found[1]]))
+    return kinds
+
+
+def _check_cell(value: object, kinds: np.ndarray, what: str, offset: int | None,
+                locator: _Locator) -> int:
+    """``value`` as a free cell id of ``kinds``, else a MapError at ``offset``."""
+    rows, cols = kinds.shape
+    if isinstance(value, bool) or not isinstance(value, int):
+        raise locator.error(f"{what}: cell ids are whole numbers from 0 to {kinds.size - 1}, "
+                            f"got {_describe(value)}", offset)
+    if not 0 <= value < kinds.size:
+        raise locator.error(f"{what}: cell {value} is not on this {rows}x{cols} map (cells 0 "
+                            f"to {kinds.size - 1})", offset)
+    if kinds.flat[value] == CellKind.OBSTACLE:
+        row, col = divmod(value, cols)
+        raise locator.error(f"{what}: cell {value} (row {row + 1}, column {col + 1}) is an "
+                            "obstacle; only free cells can be named", offset)
+    return value
+
+
+def _parse_regions(table: dict, kinds: np.ndarray, locator: _Locator) -> dict:
+    """The ``[regions]`` table: region name -> tuple of free cell ids, without repeats."""
+    regions = {}
+    for name, cells in table.items():
+        key = locator.key_offset(name, "regions")
+        if not name.strip():
+            raise locator.error("a region needs a name, got an empty one", key)
+        value = locator.value_offset(key)
+        if not isinstance(cells, list):
+            raise locator.error(f"region '{name}' must be an array of cell ids such as "
+                                f"[0, 1, 2], got {_describe(cells)}", value)
+        seen: set[int] = set()
+        for index, cell in enumerate(cells):
+            offset = locator.item_offset(value, index)
+            cell_id = _check_cell(cell, kinds, f"region '{name}'", offset, locator)
+            if cell_id in seen:
+                raise locator.error(f"region '{name}': cell {cell_id} is listed twice", offset)
+            seen.add(cell_id)
+        regions[name] = tuple(cells)
+    return regions
+
+
+def _parse_names(table: dict, kinds: np.ndarray, locator: _Locator) -> dict:
+    """The ``[names]`` table: cell id -> place name; names are unique."""
+    names: dict[int, str] = {}
+    for key, place in table.items():
+        offset = locator.key_offset(key, "names")
+        if re.fullmatch(r"[0-9]+", key) is None:
+            raise locator.error(f"names: keys are cell ids such as \"12\", got '{key}'",
+                                offset)
+        cell = _check_cell(int(key), kinds, f"names '{key}'", offset, locator)
+        if not isinstance(place, str) or not place.strip():
+            raise locator.error(f"names: the name of cell {key} must be a non-empty string, "
+                                f"got {_describe(place)}", locator.value_offset(offset))
+        place = place.strip()
+        if place in names.values():
+            other = next(c for c, p in names.items() if p == place)
+            raise locator.error(f"names: '{place}' already names cell {other}; each place "
+                                "name must be unique", locator.value_offset(offset))
+        names[cell] = place
+    return names
+
+
+# -- formatting ---------------------------------------------------------------------------
+def _toml_string(value: str) -> str:
+    """A TOML basic string: JSON's escapes are TOML's, plus DEL, which TOML forbids raw."""
+    return json.dumps(value, ensure_ascii=False).replace("\x7f", "\\u007f")
+
+
+def _toml_key(key: str) -> str:
+    """A bare key when TOML allows one, else a quoted key."""
+    return key if re.fullmatch(r"[A-Za-z0-9_-]+", key) else _toml_string(key)
+
+
+def format_map(grid_map: GridMap) -> str:
+    r"""Write a map in the TOML map format; ``parse_map(format_map(m)) == m``.
+
+    Example:
+        >>> print(format_map(parse_map("layout = '''\nS . x\n# L D\n'''")), end="")
+        layout = '''
+        S . x
+        # L D
+        '''
+    """
+    lines = []
+    if grid_map.name:
+        lines.append(f"name = {_toml_string(grid_map.name)}")
+    if grid_map.description:
+        lines.append(f"description = {_toml_string(grid_map.description)}")
+    rows, cols = grid_map.kinds.shape
+    grid = np.full((rows, 2 * cols), ord(" "), dtype=np.uint8)
+    grid[:, 0::2] = _BYTE_OF_CODE[grid_map.kinds]
+    grid[:, -1] = ord("\n")
+    lines.append(f"layout = '''\n{grid.tobytes().decode('ascii')}'''")
+    if grid_map.regions:
+        lines.append("\n[regions]")
+        lines += [f"{_toml_key(name)} = [{', '.join(map(str, cells))}]"
+                  for name, cells in grid_map.regions.items()]
+    if grid_map.names:
+        lines.append("\n[names]")
+        lines += [f'"{cell}" = {_toml_string(place)}' for cell, place in grid_map.names.items()]
+    return "\n".join(lines) + "\n"
