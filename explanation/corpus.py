@@ -31,6 +31,7 @@ __all__ = [
     "Vocabulary",
     "Wording",
     "base_form",
+    "blocker",
     "find_corpus",
     "gerund",
     "route_context",
@@ -54,6 +55,7 @@ _VERBS = {
     "stops": ("stop", "stopping"),
     "leaves": ("leave", "leaving"),
     "stays": ("stay", "staying"),
+    "heads": ("head", "heading"),
 }
 _THIRD_PERSON = {base: third for third, (base, _) in _VERBS.items()}
 
@@ -185,15 +187,28 @@ class EgocentricVocabulary(Vocabulary):
         if action is Action.STOP:
             return "stops"
         if heading is None or heading is Action.STOP:
-            return f"sets off {action.word}"
+            # No heading yet: at the start the robot sets off; elsewhere (a state no walk
+            # of the plan reaches) only the compass can say where it goes.
+            at_start = state == context.grid_map.start
+            return f"sets off {action.word}" if at_start else f"heads {action.word}"
         return {heading: "goes straight", heading.left: "turns left",
                 heading.right: "turns right", heading.back: "turns around"}[action]
 
     def place_words(self, context: RouteContext, state: int, action: Action,
                     heading: Action | None, off_route: bool) -> str:
         """The cell ("in grid 12"); "from grid 20" when setting off."""
-        setting_off = action is not Action.STOP and (heading is None or heading is Action.STOP)
+        setting_off = (action is not Action.STOP and state == context.grid_map.start
+                       and (heading is None or heading is Action.STOP))
         return f"from grid {state}" if setting_off else f"in grid {state}"
+
+
+def blocker(grid_map: GridMap, cell: int, direction: Action) -> str:
+    """What stops a move from ``cell`` in ``direction``: "an obstacle" or "the wall" (the edge)."""
+    row, col = grid_map.row_col(cell)
+    d_row, d_col = direction.delta
+    row, col = row + d_row, col + d_col
+    inside = 0 <= row < grid_map.num_rows and 0 <= col < grid_map.num_cols
+    return "an obstacle" if inside else "the wall"
 
 
 def _area(kind: CellKind) -> str:

@@ -1,24 +1,60 @@
-"""Questions about a plan and contrastive answers (paper section III-D, and beyond)."""
+"""Questions about a plan and their answers (paper section III-D, and beyond it).
+
+Question kinds (case, extra spaces and the final "?" do not matter; actions and states may
+be worded in any corpus, as the displayed sentences word them):
+
+* ``WHY``, the paper's template: "Why does the robot move east rather than take a
+  different action in grid 12?" -- answered with the paper's template, then the numbers;
+* ``WHY_NOT``: "Why does the robot move east rather than north in grid 12?";
+* ``WHAT``: "What does the robot do in grid 7?";
+* ``WHEN``: "When does the robot move north?" (on the nominal route);
+* ``WHAT_IF_BLOCKED``: "What if grid 13 were blocked?" (re-plans on the changed map).
+"""
 
 from __future__ import annotations
 
 import enum
+import re
 from dataclasses import dataclass, field
 
-from explanation.preference import Preference
-from planning import Plan
+from explanation.answers import (
+    cell_details,
+    contrast_text,
+    join_words,
+    numbers_text,
+    paper_answer,
+    state_summary,
+)
+from explanation.contrast import action_outcomes
+from explanation.corpus import base_form, third_person
+from explanation.errors import QuestionError
+from explanation.explain import explain
+from explanation.phrases import PhraseBook, normalize, phrase_book
+from explanation.preference import Corpus, Preference
+from explanation.what_if import blocked_answer
+from planning import Action, Plan
 
-__all__ = ["Answer", "QuestionKind", "answer", "questions"]
+__all__ = ["EXAMPLE_QUESTIONS", "Answer", "QuestionKind", "answer", "questions"]
+
+#: Shown when a question cannot be parsed.
+EXAMPLE_QUESTIONS = (
+    "Why does the robot move east rather than take a different action in grid 12?",
+    "Why does the robot move east rather than north in grid 12?",
+    "What does the robot do in grid 7?",
+    "When does the robot move north?",
+    "What if grid 13 were blocked?",
+)
+_MAX_STATES = 3  # states answered in full when a phrase names several
 
 
 class QuestionKind(enum.Enum):
     """The kinds of question the system answers."""
 
-    WHY = "why"                  # Why does the robot <action> rather than take a different ...
-    WHY_NOT = "why_not"          # Why does the robot move east rather than north in grid 12?
-    WHAT = "what"                # What does the robot do in grid 7?
-    WHEN = "when"                # When does the robot move north?
-    WHAT_IF_BLOCKED = "what_if_blocked"  # What if grid 13 were blocked?
+    WHY = "why"
+    WHY_NOT = "why_not"
+    WHAT = "what"
+    WHEN = "when"
+    WHAT_IF_BLOCKED = "what_if_blocked"
 
 
 @dataclass(frozen=True)
@@ -30,11 +66,267 @@ class Answer:
     details: dict = field(default_factory=dict)
 
 
+_ROBOT = r"^why (?:does|did|do|would|will) the robot "
+_PATTERNS = (
+    (QuestionKind.WHY, re.compile(
+        _ROBOT + r"(?P<action>.+?) (?:rather than|instead of) (?:take|taking) "
+        r"(?:a |any )?(?:different|other) actions? (?P<place>.+)$")),
+    (QuestionKind.WHY_NOT, re.compile(
+        _ROBOT + r"(?P<action>.+?) (?:rather than|instead of) (?P<rest>.+)$")),
+    (QuestionKind.WHY, re.compile(_ROBOT + r"(?P<rest>.+)$")),
+    (QuestionKind.WHAT, re.compile(
+        r"^what (?:does|did|will|would) the robot do (?P<place>.+)$")),
+    (QuestionKind.WHEN, re.compile(r"^when (?:does|did|will|would) the robot (?P<action>.+)$")),
+    (QuestionKind.WHAT_IF_BLOCKED, re.compile(
+        r"^what if (?P<place>.+?) (?:were|was|is|became|got|gets) "
+        r"(?:blocked|an obstacle|closed)$")),
+)
+
+
 def answer(question: str, plan: Plan, preference: Preference) -> Answer:
-    """Answer one question about ``plan`` in the words of ``preference.corpus``."""
-    raise NotImplementedError
+    """Answer one question about ``plan`` in the words of ``preference.corpus``.
+
+    Raises:
+        QuestionError: when the question follows no template, or names a state or an
+            action that does not exist; the message gives examples it can answer.
+
+    Example:
+        >>> from planning import GridMDP, Objective, load_map, solve
+        >>> plan = solve(GridMDP(load_map("paper")), Objective.SHORTEST)
+        >>> answer("Why does the robot move east rather than take a different action in "
+        ...        "grid 12?", plan, Preference()).text.split(", while")[0]
+        'The robot moves east in grid 12, because it is part of the optimal robotic plan to \
+achieve the shortest route'
+    """
+    text = normalize(question)
+    book = phrase_book(plan)
+    corpus = preference.corpus
+    for kind, pattern in _PATTERNS:
+        match = pattern.match(text)
+        if not match:
+            continue
+        groups = match.groupdict()
+        if kind is QuestionKind.WHAT_IF_BLOCKED:
+            return _answer(blocked_answer(plan, _one_cell(book, groups["place"])),
+                           kind)
+        if kind is QuestionKind.WHAT:
+            return _answer(_what(plan, book, corpus, _cells(book, groups["place"])), kind)
+        if kind is QuestionKind.WHEN:
+            return _answer(_when(plan, book, corpus, groups["action"]), kind)
+        if "rest" in groups and kind is QuestionKind.WHY:
+            action_text, place_text = _split_tail(book, groups["rest"], question)
+        elif kind is QuestionKind.WHY_NOT:
+            foil, place_text = _split_tail(book, groups["rest"], question)
+            return _answer(_why_not(plan, book, corpus, groups["action"], foil,
+                                    _cells(book, place_text)), kind)
+        else:
+            action_text, place_text = groups["action"], groups["place"]
+        return _answer(_why(plan, book, corpus, action_text, _cells(book, place_text)), kind)
+    raise QuestionError(f"cannot read the question {question.strip()!r}; questions look like: "
+                        + " | ".join(EXAMPLE_QUESTIONS))
+
+
+def _answer(result: tuple[str, dict], kind: QuestionKind) -> Answer:
+    return Answer(result[0], kind, result[1])
+
+
+def _split_tail(book: PhraseBook, text: str, question: str) -> tuple[str, str]:
+    """Split "north in grid 12" into an action phrase and the longest place phrase after it."""
+    words = text.split()
+    for index in range(1, len(words)):
+        head, tail = " ".join(words[:index]), " ".join(words[index:])
+        cells = book.cells(tail)
+        if cells and (any(book.actions(cell, head) for cell in cells if _is_state(book, cell))
+                      or not any(_is_state(book, cell) for cell in cells)):
+            return head, tail
+    raise QuestionError(f"cannot find an action and a state in {question.strip()!r} (states "
+                        "are worded like 'in grid 12', 'in the landmark'); questions look "
+                        "like: " + " | ".join(EXAMPLE_QUESTIONS))
+
+
+def _is_state(book: PhraseBook, cell: int) -> bool:
+    grid_map = book.plan.mdp.grid_map
+    return grid_map.is_free(cell) and book.plan.can_reach(cell)
+
+
+def _cells(book: PhraseBook, place: str) -> list[int]:
+    cells = book.cells(place)
+    if not cells:
+        raise QuestionError(f"no state is called {place!r}; name states as the explanation "
+                            "does, e.g. 'in grid 12', 'in the landmark', 'in the start'")
+    grid_map = book.plan.mdp.grid_map
+    if not grid_map.contains(cells[0]):
+        raise QuestionError(f"grid {cells[0]} is not on the map (cells 0 to "
+                            f"{grid_map.num_cells - 1})")
+    return cells
+
+
+def _one_cell(book: PhraseBook, place: str) -> int:
+    cells = _cells(book, place)
+    if len(cells) > 1:
+        raise QuestionError(f"{place!r} names {len(cells)} states; name one, e.g. 'What if "
+                            f"grid {cells[0]} were blocked?'")
+    return cells[0]
+
+
+def _route_first(book: PhraseBook, cells: list[int]) -> list[int]:
+    """The cells on the nominal route when there are any, else all of them."""
+    on_route = [cell for cell in cells if book.context.is_on_route(cell)]
+    return on_route or cells
+
+
+def _not_a_state(book: PhraseBook, cell: int) -> str | None:
+    """Why ``cell`` has no action to explain, or None when it has one."""
+    grid_map = book.plan.mdp.grid_map
+    if not grid_map.is_free(cell):
+        return f"Grid {cell} is an obstacle: the robot never stands there."
+    if not book.plan.can_reach(cell):
+        return (f"Grid {cell} is cut off from the destination: the robot cannot reach the "
+                "destination from there, so the plan has no action in it.")
+    return None
+
+
+def _why(plan: Plan, book: PhraseBook, corpus: Corpus, action_text: str,
+         cells: list[int]) -> tuple[str, dict]:
+    states = [cell for cell in cells if _is_state(book, cell)]
+    if not states:
+        return _not_a_state(book, cells[0]), {"cell": cells[0], "is_state": False}
+    matching = _route_first(book, [cell for cell in states
+                                   if plan.action(cell) in book.actions(cell, action_text)])
+    correction = ""
+    if not matching:
+        named = [cell for cell in states if book.actions(cell, action_text)]
+        if not named:
+            raise _unknown_action(action_text)
+        matching = named[:1]
+        action_words, place_words = book.words(matching[0], corpus)
+        correction = (f"The robot does not {base_form(normalize(action_text))} {place_words}; "
+                      f"it {action_words} there. ")
+    texts, numbers = [], []
+    for cell in matching[:_MAX_STATES]:
+        template = paper_answer(plan, *book.words(cell, corpus))
+        if template not in texts:
+            texts.append(template)
+        numbers_words = numbers_text(plan, book, cell, corpus)
+        if len(matching) > 1:
+            numbers_words = f"In grid {cell}, {numbers_words[0].lower()}{numbers_words[1:]}"
+        numbers.append(numbers_words)
+    more = len(matching) - _MAX_STATES
+    tail = [f"({more} more states are worded the same.)"] if more > 0 else []
+    text = correction + " ".join(texts + numbers + tail)
+    return text, {"objective": plan.objective.value, "crowd_weight": plan.crowd_weight,
+                  "states": [cell_details(plan, cell) for cell in matching]}
+
+
+def _why_not(plan: Plan, book: PhraseBook, corpus: Corpus, action_text: str, foil_text: str,
+             cells: list[int]) -> tuple[str, dict]:
+    states = [cell for cell in cells if _is_state(book, cell)]
+    if not states:
+        return _not_a_state(book, cells[0]), {"cell": cells[0], "is_state": False}
+    chosen = _route_first(book, [cell for cell in states
+                                 if plan.action(cell) in book.actions(cell, action_text)])
+    cell = (chosen or states)[0]
+    planned = plan.action(cell)
+    if planned is Action.STOP:
+        return (f"The robot stops {book.words(cell, corpus)[1]}: stopping is the only action "
+                "at the destination.", {"cell": cell, "action": "stop", "alternatives": []})
+    foils = [a for a in book.actions(cell, foil_text) if a is not planned]
+    if not foils:
+        if not book.actions(cell, foil_text):
+            raise _unknown_action(foil_text)
+        raise QuestionError(f"{foil_text!r} is what the robot does in grid {cell}; ask about "
+                            "a different action")
+    correction = ""
+    if not chosen:
+        if not book.is_action_phrase(action_text):
+            raise _unknown_action(action_text)
+        action_words, place_words = book.words(cell, corpus)
+        correction = (f"The robot does not {base_form(normalize(action_text))} {place_words}; "
+                      f"it {action_words} there. ")
+    text = correction + " ".join(contrast_text(plan, book, cell, corpus, foil) for foil in foils)
+    details = cell_details(plan, cell)
+    details["foils"] = [foil.word for foil in foils]
+    return text, details
+
+
+def _what(plan: Plan, book: PhraseBook, corpus: Corpus, cells: list[int]) -> tuple[str, dict]:
+    states = _route_first(book, [cell for cell in cells if _is_state(book, cell)])
+    if not states:
+        return _not_a_state(book, cells[0]), {"cell": cells[0], "is_state": False}
+    texts, details = [], []
+    for cell in states[:_MAX_STATES]:
+        action_words, place_words = book.words(cell, corpus)
+        texts.append(f"The robot {action_words} {place_words}. "
+                     f"{state_summary(plan, book, cell)}")
+        details.append({**cell_details(plan, cell), "on_route": book.context.is_on_route(cell)})
+    return " ".join(texts), {"states": details}
+
+
+def _when(plan: Plan, book: PhraseBook, corpus: Corpus, action_text: str) -> tuple[str, dict]:
+    if not book.is_action_phrase(action_text):
+        raise _unknown_action(action_text)
+    phrase = normalize(action_text)
+    verb = phrase.split()[0]
+    spoken = third_person(phrase) if third_person(verb) != verb else f"moves {phrase}"
+    cells = [step.cell for step in book.context.route
+             if step.action in book.actions(step.cell, action_text)]
+    places: list[str] = []
+    for cell in cells:
+        place = book.words(cell, corpus)[1]
+        if place not in places:
+            places.append(place)
+    if not cells:
+        text = f"The robot never {spoken} on its nominal route."
+    else:
+        text = f"The robot {spoken} {join_words(places)}."
+    return text, {"action": phrase, "cells": cells}
+
+
+def _unknown_action(text: str) -> QuestionError:
+    return QuestionError(f"{text!r} is not an action of the robot; say e.g. 'move east', "
+                         "'stop', 'turn left', 'go straight' or 'move along the corridor'")
 
 
 def questions(plan: Plan, preference: Preference) -> list[str]:
-    """The questions one can ask about the current explanation."""
-    raise NotImplementedError
+    """The questions one can ask about the current explanation (the study offered a list).
+
+    One paper-template question per sentence, worded in the preference's corpus, then one
+    of each other kind. Every question listed is one ``answer`` can answer.
+
+    Raises:
+        PreferenceError: when the preference does not fit the plan (see ``explain``).
+    """
+    explanation = explain(plan, preference)
+    book = phrase_book(plan)
+    listed: list[str] = []
+
+    def offer(question: str) -> None:
+        if question not in listed:
+            listed.append(question)
+
+    for sentence in explanation.sentences:
+        offer(f"Why does the robot {base_form(sentence.action_words)} rather than take a "
+              f"different action {sentence.place_words}?")
+    moving = [s.state for s in explanation.sentences if s.action is not Action.STOP]
+    cell = moving[0] if moving else book.context.route[0].cell
+    action_words, place_words = book.words(cell, preference.corpus)
+    others = sorted((o for o in action_outcomes(plan, cell) if o.action is not plan.action(cell)),
+                    key=lambda outcome: outcome.expected_cost)
+    if others:  # the runner-up action as the foil
+        foil = others[0].action
+        foil_words = base_form(book.words(cell, preference.corpus, foil)[0])
+        if preference.corpus is Corpus.CONCRETE:
+            foil_words = foil.word
+        elif foil_words == base_form(action_words) or others[0].blocked:
+            foil_words = f"move {foil.word}"
+        offer(f"Why does the robot {base_form(action_words)} rather than {foil_words} "
+              f"{place_words}?")
+    offer(f"When does the robot {base_form(action_words)}?")
+    off_route = [c for c in book.order if c in book.off_route]
+    if off_route:
+        offer(f"What does the robot do in grid {off_route[0]}?")
+    plain = [step.cell for step in book.context.route[1:-1]
+             if plan.mdp.grid_map.place_name(step.cell) is None]
+    if plain:
+        offer(f"What if grid {plain[-1]} were blocked?")
+    return listed

@@ -1,0 +1,134 @@
+"""Reading the user's words back: which states and actions a phrase of any corpus names.
+
+Questions instantiate the paper's template with words "taken from the displayed
+explanation sentences" (section III-D), so a phrase is understood in every corpus at once:
+"grid 12", "the landmark" and "on the way from the start to the landmark" name states;
+"move east", "turn left" and "move into the crowded passage" name actions, the last two
+relative to the state (the robot's heading there, the cell the move enters).
+"""
+
+from __future__ import annotations
+
+import functools
+import re
+
+from explanation.corpus import RouteContext, base_form, find_corpus, route_context
+from explanation.explain import Coverage, walk
+from explanation.preference import Corpus
+from planning import Action, Plan
+
+__all__ = ["PhraseBook", "normalize", "phrase_book"]
+
+_CELL = re.compile(r"^(?:(?:in|at|from|on|into) )?(?:the )?(?:grid|cell|state)? ?#?(\d+)$")
+_PREPOSITIONS = ("in ", "at ", "from ", "into ")
+_VOCABULARIES = tuple(find_corpus(corpus) for corpus in Corpus)
+
+
+def normalize(text: str) -> str:
+    """Lower case, single spaces, no quotes or final punctuation: "Grid 12?" -> "grid 12"."""
+    text = text.strip().strip("\"'“”‘’").strip()
+    text = re.sub(r"[?.!]+$", "", text).strip().strip("\"'“”‘’")
+    return " ".join(text.lower().replace(",", " ").split())
+
+
+def _place_key(text: str) -> str:
+    """A place phrase without its leading preposition and article: "in the start" -> "start"."""
+    text = normalize(text)
+    for preposition in _PREPOSITIONS:
+        if text.startswith(preposition):
+            text = text[len(preposition):]
+            break
+    return text[4:] if text.startswith("the ") else text
+
+
+class PhraseBook:
+    """Every way the three corpora word the states and actions of one plan.
+
+    Attributes:
+        plan: the plan.
+        context: its route context.
+        headings: cell -> the heading on arriving there, for every state of the
+            contingency walk (route first).
+        off_route: cells of that walk reached only by slipping.
+    """
+
+    def __init__(self, plan: Plan) -> None:
+        self.plan = plan
+        self.context: RouteContext = route_context(plan)
+        steps = walk(plan, Coverage.CONTINGENCY)
+        self.order = [step.cell for step in steps]
+        self.headings = {step.cell: step.heading for step in steps}
+        self.off_route = {step.cell for step in steps if step.off_route}
+        self._places: dict[str, list[int]] = {}
+        grid_map = plan.mdp.grid_map
+        for cell in self.order:
+            action = plan.action(cell)
+            for vocabulary in _VOCABULARIES:
+                place = vocabulary.place_words(self.context, cell, action,
+                                               self.headings[cell], cell in self.off_route)
+                self._add_place(place, cell)
+            name = grid_map.place_name(cell)
+            if name is not None:
+                self._add_place(name, cell)
+        for cell in grid_map.names:  # named places the walk never reaches
+            self._add_place(grid_map.names[cell], cell)
+
+    def _add_place(self, phrase: str, cell: int) -> None:
+        cells = self._places.setdefault(_place_key(phrase), [])
+        if cell not in cells:
+            cells.append(cell)
+
+    def cells(self, phrase: str) -> list[int]:
+        """The cells ``phrase`` names, route order first; [] when it names none.
+
+        A cell id ("grid 7", "cell 7", "7") names that cell even when it is an obstacle or
+        off the map (the caller says so); other phrases name the free cells worded so.
+        """
+        text = normalize(phrase)
+        match = _CELL.match(text)
+        if match:
+            return [int(match[1])]
+        return list(self._places.get(_place_key(text), []))
+
+    def heading(self, cell: int) -> Action | None:
+        """The robot's heading on arriving in ``cell`` (None at the start or off every walk)."""
+        return self.headings.get(int(cell))
+
+    def words(self, cell: int, corpus: Corpus, action: Action | None = None) -> tuple[str, str]:
+        """The (action, place) phrases of ``corpus`` for ``action`` (default: the plan's)."""
+        action = self.plan.action(cell) if action is None else action
+        return find_corpus(corpus).words(self.context, cell, action, self.heading(cell),
+                                         not self.context.is_on_route(cell))
+
+    def actions(self, cell: int, phrase: str) -> list[Action]:
+        """The actions available in ``cell`` that ``phrase`` names in any corpus.
+
+        "east", "move east", "go east", "head east", "turn left", "go straight",
+        "move along the corridor", "stop" ...; third-person forms are accepted too.
+        """
+        text = base_form(normalize(phrase))
+        named = []
+        for action in self.plan.mdp.actions(cell):
+            if text in self._action_phrases(cell, action):
+                named.append(action)
+        return named
+
+    def _action_phrases(self, cell: int, action: Action) -> set[str]:
+        phrases = {base_form(vocabulary.action_words(self.context, cell, action,
+                                                     self.heading(cell)))
+                   for vocabulary in _VOCABULARIES}
+        if action is Action.STOP:
+            return phrases | {"stop", "stop there", "halt"}
+        word = action.word
+        return phrases | {word, f"move {word}", f"go {word}", f"head {word}",
+                          f"move {word}ward", f"go {word}ward", f"set off {word}"}
+
+    def is_action_phrase(self, phrase: str) -> bool:
+        """Whether ``phrase`` names an action in at least one state the walk reaches."""
+        return any(self.actions(cell, phrase) for cell in self.order)
+
+
+@functools.lru_cache(maxsize=16)
+def phrase_book(plan: Plan) -> PhraseBook:
+    """The (cached) phrase book of a plan."""
+    return PhraseBook(plan)

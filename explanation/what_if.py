@@ -1,0 +1,65 @@
+"""What-if questions: re-plan on a map with one more obstacle and compare the two plans."""
+
+from __future__ import annotations
+
+from explanation.answers import join_words
+from explanation.contrast import policy_expectations
+from explanation.corpus import route_context
+from planning import CellKind, GridMDP, Plan, UnreachableDestinationError, solve
+
+__all__ = ["blocked_answer"]
+
+
+def _grids(cells: list[int]) -> str:
+    """Cells in prose: "grid 13", "grids 13, 8 and 9"."""
+    return ("grid " if len(cells) == 1 else "grids ") + join_words([str(c) for c in cells])
+
+
+def blocked_answer(plan: Plan, cell: int) -> tuple[str, dict]:
+    """The answer to "What if grid ``cell`` were blocked?" and its numbers.
+
+    Re-plans for the same objective and crowd weight on ``GridMap.with_obstacle(cell)``
+    with the same transition model, then compares the nominal routes (the cells dropped
+    and added), their lengths, and E[steps] and E[crowded entries] from the start.
+    """
+    grid_map = plan.mdp.grid_map
+    kind = grid_map.kind(cell)
+    details: dict = {"cell": int(cell)}
+    if kind in (CellKind.START, CellKind.DESTINATION):
+        role = kind.name.lower()
+        return (f"Grid {cell} is the {role}; it cannot be blocked.",
+                {**details, "blockable": False})
+    if not kind.is_free:
+        return (f"Grid {cell} is already an obstacle; the plan stays as it is.",
+                {**details, "blockable": False})
+    old_route = [step.cell for step in route_context(plan).route]
+    steps, crowded = (float(values[grid_map.start]) for values in policy_expectations(plan))
+    details.update(blockable=True, route=old_route, expected_steps=steps,
+                   expected_crowded=crowded)
+    mdp = GridMDP(grid_map.with_obstacle(cell), plan.mdp.transition_model)
+    try:
+        new_plan = solve(mdp, plan.objective, plan.crowd_weight)
+    except UnreachableDestinationError:
+        return (f"If grid {cell} were blocked, the robot could not reach the destination from "
+                "the start: the obstacles would cut it off.", {**details, "reachable": False})
+    new_route = [step.cell for step in route_context(new_plan).route]
+    new_steps, new_crowded = (float(values[grid_map.start])
+                              for values in policy_expectations(new_plan))
+    details.update(reachable=True, new_route=new_route, new_expected_steps=new_steps,
+                   new_expected_crowded=new_crowded)
+    averages = (f"on average it would take {new_steps:.2f} steps instead of {steps:.2f}, and "
+                f"{new_crowded:.2f} crowded entries instead of {crowded:.2f}")
+    if new_route == old_route:
+        return (f"If grid {cell} were blocked, the route would stay the same "
+                f"({len(old_route) - 1} steps), but {averages}, since the robot could no "
+                f"longer slip into grid {cell}.", details)
+    dropped = [c for c in old_route if c not in new_route]
+    added = [c for c in new_route if c not in old_route]
+    change = f"the robot would no longer pass through {_grids(dropped)}"
+    if added:
+        change += f", and would go through {_grids(added)} instead"
+    old_length, new_length = len(old_route) - 1, len(new_route) - 1
+    length = (f"still {new_length} steps" if new_length == old_length
+              else f"{new_length} steps instead of {old_length}")
+    return (f"If grid {cell} were blocked, {change}: {length}. "
+            f"{averages[0].upper()}{averages[1:]}.", details)
