@@ -95,6 +95,9 @@ class _Locator:
             first_table = self._search(r"^[ \t]*\[", 0, end)
             end = first_table.start() if first_table else end
         match = self._search(rf"^[ \t]*(?:{forms})[ \t]*=", start, end)
+        if match is None and table is None:  # a table header or a dotted key
+            match = self._search(rf"^[ \t]*(?:\[[ \t]*(?:{forms})[ \t]*\]|(?:{forms})[ \t]*\.)",
+                                 0, len(self.text))
         if match is None:
             return start if table is not None else None
         return _key_start(match)
