@@ -1,0 +1,451 @@
+"""The paper's feedback loop (Figure 1, sections III-D and III-E) as an I/O-free state machine.
+
+A ``Session`` is driven by text replies: ``start()`` and then ``reply(text)`` each return a
+``Turn``, the system messages to show and the next ``Prompt`` (a question with numbered
+choices). A front end only prints and reads; the terminal chat, piped input and session
+files all go through ``reply``, so they give the same dialogue.
+
+States (``State``), in the paper's order::
+
+    ELICIT --(all four elements chosen)--> plan, explain --> QUESTION
+    QUESTION --(a question)--> answer --> QUESTION
+    QUESTION --(no more questions)--> OFFER_UPDATE
+    OFFER_UPDATE --no--> FINALIZED          --yes--> UPDATE
+    UPDATE --(an element)--> UPDATE_VALUE --(a value)--> UPDATE
+    UPDATE --(done, or "element=value, ...")--> classify rho' against rho --> CONFIRM
+    UPDATE --cancel--> OFFER_UPDATE
+    CONFIRM --yes--> soft: explain the same plan --> QUESTION
+                     hard: re-plan, explain      --> QUESTION
+                     none: FINALIZED
+    CONFIRM --no--> UPDATE (revise rho'; after "none", rho' must differ from rho)
+
+Every system message and user reply is kept in ``messages``; every update, with its
+conflict kind and answer, in ``updates``; every plan adopted in ``plans``.
+"""
+
+from __future__ import annotations
+
+import enum
+from collections.abc import Mapping
+from dataclasses import dataclass
+
+from explanation.conflicts import (
+    ELEMENTS,
+    Conflict,
+    ConflictKind,
+    PlanConflict,
+    classify_conflict,
+    explanation_or_reason,
+    plan_conflicts,
+    route_cells,
+)
+from explanation.errors import PreferenceError, QuestionError
+from explanation.menus import (
+    Choice,
+    Prompt,
+    element_prompt,
+    parse_element,
+    route_summary,
+    yes_no_prompt,
+)
+from explanation.preference import Preference
+from explanation.questions import answer, questions
+from planning import GridMap, GridMDP, Objective, Plan, TransitionModel, solve
+
+__all__ = ["Message", "Role", "Session", "SessionError", "State", "Turn", "UpdateRecord"]
+
+
+class SessionError(PreferenceError):
+    """A reply was given to a session that is already finalized."""
+
+
+class Role(enum.Enum):
+    """Who said a message."""
+
+    SYSTEM = "system"
+    USER = "user"
+
+
+class State(enum.Enum):
+    """What the session is waiting for."""
+
+    ELICIT = "elicit"
+    QUESTION = "question"
+    OFFER_UPDATE = "offer_update"
+    UPDATE = "update"
+    UPDATE_VALUE = "update_value"
+    CONFIRM = "confirm"
+    FINALIZED = "finalized"
+
+
+@dataclass(frozen=True)
+class Message:
+    """One line of the dialogue: who said it, what, and in which state."""
+
+    role: Role
+    text: str
+    state: State
+
+
+@dataclass(frozen=True)
+class Turn:
+    """The system's answer to one reply.
+
+    Attributes:
+        messages: the system messages to show, the prompt's text last.
+        prompt: what the session waits for next; None once finalized.
+        rejected: why the reply was not accepted ("" when it was); the same prompt is
+            then asked again.
+    """
+
+    messages: tuple[Message, ...]
+    prompt: Prompt | None
+    rejected: str = ""
+
+
+@dataclass(frozen=True)
+class UpdateRecord:
+    """One update and how it was resolved.
+
+    Attributes:
+        conflict: rho -> rho' and its kind.
+        confirmed: the answer to the conflict's confirmation question.
+        plan_conflicts: clashes between rho' and the plan it would explain.
+        plan_index: the index in ``Session.plans`` of the plan in force afterwards.
+    """
+
+    conflict: Conflict
+    confirmed: bool
+    plan_conflicts: tuple[PlanConflict, ...]
+    plan_index: int
+
+
+class _Rejected(Exception):
+    """A reply the current prompt does not accept; its message says why."""
+
+
+_QUESTION_DONE = Choice("done", "no more questions", aliases=("no", "n"))
+_UPDATE_DONE = Choice("done", "submit the preference as shown")
+_UPDATE_CANCEL = Choice("cancel", "keep your current preference, do not update",
+                        aliases=("no", "keep"))
+
+
+class Session:
+    """The dialogue for one map: elicit, plan, explain, answer, update, finalize.
+
+    Args:
+        grid_map: the map.
+        preset: preference elements fixed in advance (``{"objective": "safest"}``); the
+            others are elicited with menus. All four given: the dialogue starts with the
+            explanation.
+        transition_model: the MDP's slip model (default: the paper's 0.8).
+
+    Raises:
+        PreferenceError: for an unknown element name or value in ``preset``.
+    """
+
+    def __init__(self, grid_map: GridMap, preset: Mapping[str, str] | None = None,
+                 transition_model: TransitionModel | None = None) -> None:
+        self._mdp = GridMDP(grid_map, transition_model)
+        self._draft = {name: parse_element(grid_map, name, value)
+                       for name, value in (preset or {}).items()}
+        self._solved: dict[Objective, Plan] = {}
+        self._plans: list[Plan] = []
+        self._preference: Preference | None = None
+        self._state = State.ELICIT
+        self._element = ""  # the element being chosen in ELICIT and UPDATE_VALUE
+        self._pending: tuple[Conflict, tuple[PlanConflict, ...]] | None = None
+        self._must_differ = False  # after "not finished", rho' must differ from rho
+        self._updates: list[UpdateRecord] = []
+        self._messages: list[Message] = []
+        self._prompt: Prompt | None = None
+        self._turn: list[Message] = []
+
+    # -- what the front ends read ------------------------------------------------------
+    @property
+    def grid_map(self) -> GridMap:
+        """The map of the dialogue."""
+        return self._mdp.grid_map
+
+    @property
+    def state(self) -> State:
+        """What the session waits for."""
+        return self._state
+
+    @property
+    def prompt(self) -> Prompt | None:
+        """The current prompt; None before ``start`` and once finalized."""
+        return self._prompt
+
+    @property
+    def is_finalized(self) -> bool:
+        """Whether the user has stopped updating: the plan is final."""
+        return self._state is State.FINALIZED
+
+    @property
+    def preference(self) -> Preference | None:
+        """The preference in force (None while it is being elicited)."""
+        return self._preference
+
+    @property
+    def plan(self) -> Plan | None:
+        """The plan in force (None while the preference is being elicited)."""
+        return self._plans[-1] if self._plans else None
+
+    @property
+    def plans(self) -> tuple[Plan, ...]:
+        """Every plan adopted, first to last."""
+        return tuple(self._plans)
+
+    @property
+    def updates(self) -> tuple[UpdateRecord, ...]:
+        """Every update submitted, with its conflict kind and answer."""
+        return tuple(self._updates)
+
+    @property
+    def messages(self) -> tuple[Message, ...]:
+        """The transcript: every system message and user reply, in order."""
+        return tuple(self._messages)
+
+    # -- driving it ----------------------------------------------------------------------
+    def start(self) -> Turn:
+        """Greet, and elicit the first missing element (or explain when none is missing)."""
+        grid_map = self.grid_map
+        self._say(f"Hello. I plan the robot's route on the map '{grid_map.name}' "
+                  f"({grid_map.num_rows}x{grid_map.num_cols}) from the start (grid "
+                  f"{grid_map.start}) to the destination (grid {grid_map.destination}) and "
+                  "explain it the way you prefer.")
+        self._next_element()
+        return self._end_turn()
+
+    def reply(self, text: str) -> Turn:
+        """Take the user's reply to the current prompt and return the system's answer.
+
+        Raises:
+            SessionError: when the session is finalized or not started.
+        """
+        if self._prompt is None:
+            raise SessionError("the session is finalized; start a new one" if self.is_finalized
+                               else "call start() before reply()")
+        text = " ".join(text.split())
+        self._messages.append(Message(Role.USER, text, self._state))
+        handler = {State.ELICIT: self._on_elicit, State.QUESTION: self._on_question,
+                   State.OFFER_UPDATE: self._on_offer_update, State.UPDATE: self._on_update,
+                   State.UPDATE_VALUE: self._on_update_value,
+                   State.CONFIRM: self._on_confirm}[self._state]
+        try:
+            handler(text)
+        except _Rejected as rejection:
+            self._say(str(rejection))
+            return self._end_turn(rejected=str(rejection))
+        return self._end_turn()
+
+    # -- the states ------------------------------------------------------------------------
+    def _on_elicit(self, text: str) -> None:
+        self._draft[self._element] = self._element_value(text)
+        self._next_element()
+
+    def _on_question(self, text: str) -> None:
+        choice = self._prompt.match(text)
+        if choice is _QUESTION_DONE:
+            self._ask(State.OFFER_UPDATE,
+                      yes_no_prompt("Would you like to update your preference?"))
+            return
+        question = choice.value if choice is not None else text
+        if question.isdigit():
+            raise _Rejected(f"There is no question {question}; {self._prompt.valid_replies()}.")
+        try:
+            self._say(answer(question, self.plan, self._preference).text)
+        except QuestionError as error:
+            raise _Rejected(str(error)) from None
+        self._ask_questions(again=True)
+
+    def _on_offer_update(self, text: str) -> None:
+        if self._yes(text):
+            self._draft = self._preference.to_dict()
+            self._ask_update()
+        else:
+            self._finalize()
+
+    def _on_update(self, text: str) -> None:
+        choice = self._prompt.match(text)
+        if choice is _UPDATE_CANCEL:
+            self._ask(State.OFFER_UPDATE, yes_no_prompt(
+                f"Your preference stays {self._preference}. Would you like to update it?"))
+        elif choice is _UPDATE_DONE:
+            self._submit()
+        elif choice is not None:
+            self._element = choice.value
+            self._ask(State.UPDATE_VALUE, self._element_prompt())
+        elif "=" in text:
+            self._draft.update(self._assignments(text))
+            self._submit()
+        else:
+            raise _Rejected(f"Sorry, I did not understand '{text}'; "
+                            f"{self._prompt.valid_replies()}.")
+
+    def _on_update_value(self, text: str) -> None:
+        self._draft[self._element] = self._element_value(text)
+        self._ask_update()
+
+    def _on_confirm(self, text: str) -> None:
+        yes = self._yes(text)
+        conflict, clashes = self._pending
+        self._pending = None
+        if not yes:
+            self._record(conflict, False, clashes)
+            self._must_differ = conflict.kind is ConflictKind.NONE
+            self._draft = self._preference.to_dict()
+            self._say(conflict.kind.after_no)
+            self._ask_update()
+            return
+        self._must_differ = False
+        self._preference = conflict.updated
+        if conflict.kind is ConflictKind.NONE:
+            self._record(conflict, True, clashes)
+            self._finalize()
+            return
+        if conflict.kind is ConflictKind.HARD:
+            self._adopt(self._solve(conflict.updated.objective))
+        self._record(conflict, True, clashes)
+        self._explain()
+
+    # -- steps -----------------------------------------------------------------------------
+    def _next_element(self) -> None:
+        missing = [name for name in ELEMENTS if name not in self._draft]
+        if missing:
+            self._element = missing[0]
+            self._ask(State.ELICIT, self._element_prompt())
+            return
+        self._preference = Preference.parse(**self._draft, grid_map=self.grid_map)
+        self._say(f"Your preference: {self._preference}.")
+        self._adopt(self._solve(self._preference.objective))
+        self._explain()
+
+    def _submit(self) -> None:
+        updated = Preference.parse(**self._draft, grid_map=self.grid_map)
+        conflict = classify_conflict(self._preference, updated, self.grid_map)
+        if self._must_differ and conflict.kind is ConflictKind.NONE:
+            self._draft = self._preference.to_dict()
+            raise _Rejected(f"That is still your current preference {self._preference}; "
+                            "you said you had not finished, so change at least one element.")
+        previous = self.plan if conflict.kind is ConflictKind.HARD else None
+        clashes = plan_conflicts(self._solve(updated.objective), updated, previous)
+        self._pending = (conflict, clashes)
+        for clash in clashes:
+            self._say(clash.message)
+        self._ask(State.CONFIRM,
+                  yes_no_prompt(f"{conflict.describe()} {conflict.kind.confirmation}"))
+
+    def _adopt(self, plan: Plan) -> None:
+        self._plans.append(plan)
+        route = " -> ".join(str(cell) for cell in route_cells(plan))
+        self._say(f"I planned {plan.objective.phrase}: {route} ({route_summary(plan)}).")
+
+    def _explain(self) -> None:
+        """Say the explanation of the plan in force (or why it is empty); ask for questions."""
+        explanation, _ = explanation_or_reason(self.plan, self._preference)
+        if explanation is None:
+            for clash in plan_conflicts(self.plan, self._preference):
+                self._say(clash.message)
+        else:
+            numbered = (f"  {number}. {text}" for number, text in enumerate(explanation.texts(), 1))
+            self._say("Explanation:\n" + "\n".join(numbered))
+        self._ask_questions()
+
+    def _ask_questions(self, again: bool = False) -> None:
+        """Offer the questions about the displayed explanation (listed once, then referred to)."""
+        try:
+            offered = questions(self.plan, self._preference)
+        except PreferenceError:  # nothing to ask about an empty explanation
+            offered = []
+        choices = (*(Choice(question) for question in offered), _QUESTION_DONE)
+        if again:
+            question = (f"Another question? Pick 1 to {len(choices) - 1} from the list above, "
+                        "type your own, or press Enter (or type done) if you have none.")
+        else:
+            question = ("Do you have a question about the plan? Pick one, or type your own "
+                        "(e.g. 'What does the robot do in grid 7?').")
+        self._ask(State.QUESTION, Prompt(question, choices, typed="a question",
+                                         default=_QUESTION_DONE.value, listed=not again))
+
+    def _ask_update(self) -> None:
+        current = self._preference.to_dict()
+        choices = tuple(Choice(name, f"now {value}" if value == current[name]
+                               else f"now {value} (was {current[name]})")
+                        for name, value in self._draft.items())
+        self._ask(State.UPDATE, Prompt("Which element do you want to change? You can also "
+                         "type changes such as 'locality=global, corpus=landmark'.",
+                         (*choices, _UPDATE_DONE, _UPDATE_CANCEL),
+                         typed="changes such as 'locality=global, objective=safest'"))
+
+    def _finalize(self) -> None:
+        self._state = State.FINALIZED
+        self._prompt = None
+        route = " -> ".join(str(cell) for cell in route_cells(self.plan))
+        self._say(f"The plan is final: {self.plan.objective.phrase}, {route}. "
+                  "The robot will now execute it.")
+
+    # -- helpers ---------------------------------------------------------------------------
+    def _solve(self, objective: Objective) -> Plan:
+        if objective not in self._solved:
+            self._solved[objective] = solve(self._mdp, objective)
+        return self._solved[objective]
+
+    def _element_prompt(self) -> Prompt:
+        """The menu of the element being chosen; its examples use the other elements."""
+        # While eliciting, the elements not chosen yet take their defaults.
+        preference = Preference.parse(**self._draft, grid_map=self.grid_map)
+        current = self._draft[self._element] if self._preference is not None else None
+        return element_prompt(self._element, self._solve, preference, current)
+
+    def _element_value(self, text: str) -> str:
+        choice = self._prompt.match(text)
+        if choice is not None:
+            return choice.value
+        if self._prompt.typed and text:
+            try:
+                return parse_element(self.grid_map, self._element, text)
+            except PreferenceError as error:
+                raise _Rejected(f"{error}; {self._prompt.valid_replies()}.") from None
+        raise _Rejected(f"Sorry, I did not understand '{text}'; "
+                        f"{self._prompt.valid_replies()}.")
+
+    def _assignments(self, text: str) -> dict[str, str]:
+        """``objective=safest, locality=global`` as checked element values."""
+        changes = {}
+        for part in filter(None, (piece.strip() for piece in text.split(","))):
+            name, equals, value = (side.strip() for side in part.partition("="))
+            if not equals or name.lower() not in ELEMENTS:
+                raise _Rejected(f"'{part}' is not a change; write element=value with an "
+                                f"element among {', '.join(ELEMENTS)}.")
+            try:
+                changes[name.lower()] = parse_element(self.grid_map, name.lower(), value)
+            except PreferenceError as error:
+                raise _Rejected(f"{name.lower()}: {error}.") from None
+        return changes
+
+    def _yes(self, text: str) -> bool:
+        choice = self._prompt.match(text)
+        if choice is None:
+            raise _Rejected(f"Please answer yes or no (you wrote '{text}').")
+        return choice.value == "yes"
+
+    def _record(self, conflict: Conflict, confirmed: bool,
+                clashes: tuple[PlanConflict, ...]) -> None:
+        self._updates.append(UpdateRecord(conflict, confirmed, clashes, len(self._plans) - 1))
+
+    def _say(self, text: str) -> None:
+        message = Message(Role.SYSTEM, text, self._state)
+        self._messages.append(message)
+        self._turn.append(message)
+
+    def _ask(self, state: State, prompt: Prompt) -> None:
+        self._state = state
+        self._prompt = prompt
+
+    def _end_turn(self, rejected: str = "") -> Turn:
+        if self._prompt is not None:
+            self._say(self._prompt.render())
+        turn, self._turn = tuple(self._turn), []
+        return Turn(turn, self._prompt, rejected)

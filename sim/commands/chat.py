@@ -1,0 +1,82 @@
+r"""``navexplain chat``: the paper's dialogue in a terminal, then execution of the final plan.
+
+Preference flags given on the command line fix those elements, and their menus are
+skipped; the elements not given are asked with numbered menus. Give all four to go straight
+to the explanation. When standard input is not a terminal, one reply is read per line, so
+the dialogue can be scripted (``printf '1\\n1\\n1\\n1\\n\\nno\\n' | navexplain chat paper``).
+End of input or Ctrl-C before the plan is final: nothing is written, exit code 1.
+"""
+
+from __future__ import annotations
+
+import argparse
+import sys
+
+from explanation.conflicts import ELEMENTS
+from explanation.errors import PreferenceError
+from explanation.menus import parse_element
+from explanation.session import Session
+from planning import load_map
+from sim.arguments import add_map_argument, add_preference_arguments
+from sim.dialogue import (
+    EndOfInput,
+    add_run_arguments,
+    finish_run,
+    output_folder,
+    read_replies,
+    talk,
+)
+
+HELP = "the interactive dialogue (menus, questions, updates), then execution"
+
+NOT_FINALIZED = "nothing was finalized, executed or written"
+
+
+def add_arguments(parser: argparse.ArgumentParser) -> None:
+    """``MAP [prefs] [--out DIR] [--seed N] [--force] [--no-gif] [--no-execute]``."""
+    add_map_argument(parser)
+    add_preference_arguments(parser)
+    # An element not given on the command line is asked in the dialogue.
+    parser.set_defaults(**dict.fromkeys(ELEMENTS))
+    parser.add_argument("--seed", type=int, default=0,
+                        help="the seed of the execution's slip draws (default: 0)")
+    add_run_arguments(parser)
+    parser.epilog = ("Preference flags fix their element and skip its menu; the others are "
+                     "asked. Without --out, files go to a new folder navexplain-out/chat-<time>.")
+
+
+def preset_from_flags(args: argparse.Namespace, grid_map) -> dict[str, str]:
+    """The preference elements given as flags, each checked against the map.
+
+    Raises:
+        PreferenceError: naming the flag, e.g. ``--locality: unknown region 'x'; ...``.
+    """
+    preset = {}
+    for name in ELEMENTS:
+        value = getattr(args, name)
+        if value is not None:
+            try:
+                preset[name] = parse_element(grid_map, name, value)
+            except PreferenceError as error:
+                raise PreferenceError(f"--{name}: {error}") from None
+    return preset
+
+
+def run(args: argparse.Namespace) -> int:
+    """Talk until the plan is final, write the transcript, execute."""
+    if args.seed < 0:
+        raise PreferenceError(f"--seed: expected a non-negative integer, got {args.seed}")
+    grid_map = load_map(args.map)
+    session = Session(grid_map, preset_from_flags(args, grid_map))
+    with output_folder(args, "chat") as folder:
+        try:
+            talk(session, read_replies(sys.stdin, echo=sys.stdout), sys.stdout)
+        except EndOfInput:
+            print(f"navexplain: end of input before the plan was final; {NOT_FINALIZED}",
+                  file=sys.stderr)
+            return 1
+        except KeyboardInterrupt:
+            print(f"\nnavexplain: interrupted; {NOT_FINALIZED}", file=sys.stderr)
+            return 1
+        finish_run(session, folder, args, "chat", args.seed, sys.stdout)
+    return 0

@@ -1,0 +1,182 @@
+"""The dialogue's front end: terminal input, the transcript file, and the hand-off to execution.
+
+``explanation.session.Session`` is the dialogue itself and does no I/O. This module feeds
+it replies (typed at a terminal, or one line at a time from a pipe), prints its messages,
+writes ``transcript.json`` and, once the plan is final, executes it
+(``sim.execution.execute_plan``) into the same folder.
+
+Output folders: ``--out DIR`` when given; by default a new folder
+``navexplain-out/<command>-<UTC time>`` in the current directory, so runs never overwrite
+each other. A folder that already holds a run's files is refused unless ``--force``.
+"""
+
+from __future__ import annotations
+
+import argparse
+import contextlib
+import datetime
+import sys
+from collections.abc import Callable, Iterator
+from pathlib import Path
+from typing import TextIO
+
+from explanation.session import Session, Turn
+from planning import SlipKind
+from sim.commands.plan import plan_document
+from sim.output import atomic_write_json, prepare_output_folder
+
+__all__ = ["EndOfInput", "add_run_arguments", "default_output_folder", "finish_run",
+           "output_folder", "print_turn", "read_replies", "talk", "transcript_document"]
+
+
+class EndOfInput(Exception):
+    """The replies ran out (end of input) before the plan was finalized."""
+
+
+def add_run_arguments(parser: argparse.ArgumentParser) -> None:
+    """``--out DIR --force --no-gif --no-execute``, shared by ``chat``, ``run`` and ``demo``."""
+    parser.add_argument("--out", metavar="DIR",
+                        help="the folder for transcript.json, trace.json, narration.txt and "
+                             "run.gif (default: a new folder navexplain-out/<command>-<time>)")
+    parser.add_argument("--force", action="store_true",
+                        help="overwrite the files of an earlier run in --out")
+    parser.add_argument("--no-gif", action="store_true",
+                        help="execute the plan but render no run.gif (much faster)")
+    parser.add_argument("--no-execute", action="store_true",
+                        help="stop after the dialogue: write transcript.json only")
+
+
+def default_output_folder(command: str, now: datetime.datetime | None = None) -> Path:
+    """``navexplain-out/<command>-<YYYYmmdd-HHMMSS>`` (UTC) under the current directory."""
+    now = now or datetime.datetime.now(datetime.UTC)
+    return Path("navexplain-out") / f"{command}-{now:%Y%m%d-%H%M%S}"
+
+
+@contextlib.contextmanager
+def output_folder(args: argparse.Namespace, command: str) -> Iterator[Path]:
+    """The run's folder, checked before the dialogue; removed again if the run wrote nothing.
+
+    Raises:
+        OutputError: when the folder cannot be used (see ``prepare_output_folder``).
+    """
+    folder = Path(args.out) if args.out else default_output_folder(command)
+    existed = folder.exists()
+    folder = prepare_output_folder(folder, args.force)
+    try:
+        yield folder
+    finally:
+        if not existed and not any(folder.iterdir()):
+            folder.rmdir()
+
+
+def read_replies(stream: TextIO, echo: TextIO | None) -> Iterator[str]:
+    """Replies from ``stream``: ``input()`` at a terminal, else one line at a time.
+
+    Args:
+        stream: standard input.
+        echo: where to echo each reply read from a pipe (so the output reads as a
+            dialogue); None to echo nothing.
+
+    Raises:
+        EndOfInput: at the end of the input.
+    """
+    interactive = stream.isatty()
+    while True:
+        if interactive:
+            try:
+                yield input("> ")
+            except EOFError:
+                raise EndOfInput from None
+            continue
+        line = stream.readline()
+        if not line:
+            raise EndOfInput
+        reply = line.rstrip("\r\n")
+        if echo is not None:
+            echo.write(f"> {reply}\n")
+        yield reply
+
+
+def print_turn(turn: Turn, out: TextIO) -> None:
+    """Print a turn's system messages, a blank line between them."""
+    for message in turn.messages:
+        out.write(f"{message.text}\n\n")
+    out.flush()
+
+
+def talk(session: Session, replies: Iterator[str], out: TextIO) -> None:
+    """Run the dialogue until the plan is final, printing every turn.
+
+    Raises:
+        EndOfInput: when ``replies`` end first.
+    """
+    print_turn(session.start(), out)
+    while not session.is_finalized:
+        print_turn(session.reply(next(replies)), out)
+
+
+def transcript_document(session: Session, command: str, seed: int,
+                        source: str | None = None) -> dict:
+    """``transcript.json``: every message, every update with its conflict kind, every plan."""
+    plans = session.plans
+    return {
+        "command": command,
+        "source": source,
+        "map": session.grid_map.name,
+        "seed": seed,
+        "finalized": session.is_finalized,
+        "preference": session.preference.to_dict(),
+        "plan": plan_document(session.plan),
+        "messages": [{"role": message.role.value, "state": message.state.value,
+                      "text": message.text} for message in session.messages],
+        "updates": [{
+            "from": record.conflict.current.to_dict(),
+            "to": record.conflict.updated.to_dict(),
+            "changed": list(record.conflict.changed),
+            "conflict": record.conflict.kind.value,
+            "confirmed": record.confirmed,
+            "plan_conflicts": [{"kind": clash.kind.value, "message": clash.message,
+                                "suggestions": [suggestion.reply
+                                                for suggestion in clash.suggestions]}
+                               for clash in record.plan_conflicts],
+            "plan": record.plan_index,
+        } for record in session.updates],
+        "plans": [plan_document(plan) for plan in plans],
+    }
+
+
+def _progress(stream: TextIO) -> Callable[[int, int | None, str], None] | None:
+    """A one-line progress display on a terminal; nothing elsewhere."""
+    if not stream.isatty():
+        return None
+
+    def show(index: int, total: int | None, message: str) -> None:
+        stream.write(f"\r\033[K{message}")
+        stream.flush()
+
+    return show
+
+
+def finish_run(session: Session, folder: Path, args: argparse.Namespace, command: str,
+               seed: int, out: TextIO, source: str | None = None) -> None:
+    """Write ``transcript.json``, execute the final plan (unless ``--no-execute``), report."""
+    atomic_write_json(folder / "transcript.json",
+                      transcript_document(session, command, seed, source))
+    files = [folder / "transcript.json"]
+    if not args.no_execute:
+        from sim.execution import execute_plan  # PyBullet loads only when executing
+
+        result = execute_plan(session.plan, session.preference, folder, seed,
+                              gif=not args.no_gif, progress=_progress(sys.stderr))
+        if sys.stderr.isatty():
+            sys.stderr.write("\r\033[K")
+        slips = sum(step.outcome.slip is not SlipKind.INTENDED for step in result.steps)
+        arrival = ("reached the destination" if result.reached_destination
+                   else "did not reach the destination")
+        out.write(f"Execution (seed {seed}): {len(result.steps)} steps, {slips} slipped; the "
+                  f"robot {arrival} after {result.simulated_time:.1f} simulated seconds.\n")
+        narration = [line for line in result.narration if line is not None]
+        out.write("".join(f"  {line}\n" for line in narration) + "\n")
+        files += [path for name, path in sorted(result.files.items())
+                  if name != "transcript.json"]
+    out.write("Wrote " + ", ".join(str(path) for path in files) + "\n")
