@@ -1,11 +1,31 @@
-"""Narration of an executed run, worded in the user's preference, slips told truthfully."""
+"""Narration of an executed run, worded in the user's preference, slips told truthfully.
+
+One sentence per executed step, in the corpus of the preference, for the steps whose cell
+the preference's locality and specificity select (``find_states``); None for the others.
+
+* a step that went as intended reads like an explanation sentence: "The robot moves east
+  in grid 12."; the final stop: "The robot stops in grid 4.";
+* a slip in place: "The robot tried to move north in grid 13 but slipped and stayed in
+  grid 13.";
+* a sideways or backward slip: "... but slipped east into grid 14." (the egocentric corpus
+  says "to its left", "to its right", "backwards"; the landmark corpus names what it
+  slipped into);
+* a move, or a slip, into an obstacle or the map's edge: "... but bumped into an obstacle
+  and stayed in grid 13." / "... but bumped into the wall and stayed in grid 13.".
+
+The egocentric corpus tracks the robot's real heading: after each step the robot faces
+the direction it actually tried to move in (a slip turns it; staying put leaves it facing
+the intended direction).
+"""
 
 from __future__ import annotations
 
 from collections.abc import Sequence
 from typing import NamedTuple
 
-from explanation.preference import Preference
+from explanation.corpus import RouteContext, base_form, blocker, find_corpus, route_context
+from explanation.explain import find_states
+from explanation.preference import Corpus, Preference
 from planning import Action, Plan, SlipKind
 
 __all__ = ["ExecutedStep", "narrate"]
@@ -21,7 +41,92 @@ class ExecutedStep(NamedTuple):
     slip: SlipKind
 
 
+_EGOCENTRIC_SLIPS = {SlipKind.LEFT: "to its left", SlipKind.RIGHT: "to its right",
+                     SlipKind.BACK: "backwards"}
+
+
+def _slip_direction(step: ExecutedStep, corpus: Corpus) -> str:
+    """Which way the robot slipped, in the corpus's words."""
+    if corpus is Corpus.EGOCENTRIC:
+        return _EGOCENTRIC_SLIPS[step.slip]
+    if corpus is Corpus.LANDMARK:
+        return "backwards" if step.slip is SlipKind.BACK else "sideways"
+    return step.slip.direction(step.action).word
+
+
+def _outcome_place(context: RouteContext, step: ExecutedStep, corpus: Corpus) -> str:
+    """Where a slip took the robot: "into grid 14", "into the crowded passage"."""
+    if corpus is not Corpus.LANDMARK:
+        return f"into grid {step.outcome_cell}"
+    grid_map = context.grid_map
+    name = grid_map.place_name(step.outcome_cell)
+    if name is not None:
+        return f"into {name}"
+    if grid_map.is_crowded(step.outcome_cell):
+        return "into the crowded passage"
+    return "into the corridor" if grid_map.is_crowded(step.cell) else "along the corridor"
+
+
+def _stayed_place(context: RouteContext, step: ExecutedStep, corpus: Corpus) -> str:
+    """Where the robot stayed: "in grid 13", "in the landmark", "in the corridor"."""
+    if corpus is not Corpus.LANDMARK:
+        return f"in grid {step.cell}"
+    grid_map = context.grid_map
+    name = grid_map.place_name(step.cell)
+    if name is not None:
+        return f"in {name}"
+    return "in the crowded passage" if grid_map.is_crowded(step.cell) else "in the corridor"
+
+
+def _sentence(context: RouteContext, step: ExecutedStep, corpus: Corpus,
+              heading: Action | None) -> str:
+    vocabulary = find_corpus(corpus)
+    off_route = not context.is_on_route(step.cell)
+    action_words, place_words = vocabulary.words(context, step.cell, step.action, heading,
+                                                 off_route)
+    if step.action is Action.STOP or (step.slip is SlipKind.INTENDED
+                                      and step.outcome_cell == step.intended_cell
+                                      and step.outcome_cell != step.cell):
+        return f"The robot {action_words} {place_words}."
+    tried = f"The robot tried to {base_form(action_words)} {place_words} but"
+    if step.outcome_cell == step.cell:
+        stayed = _stayed_place(context, step, corpus)
+        direction = step.slip.direction(step.action)
+        if direction is None:
+            return f"{tried} slipped and stayed {stayed}."
+        what = blocker(context.grid_map, step.cell, direction)
+        return f"{tried} bumped into {what} and stayed {stayed}."
+    return (f"{tried} slipped {_slip_direction(step, corpus)} "
+            f"{_outcome_place(context, step, corpus)}.")
+
+
 def narrate(steps: Sequence[ExecutedStep], plan: Plan,
             preference: Preference) -> tuple[str | None, ...]:
-    """One sentence per executed step, None where the preference does not select its cell."""
-    raise NotImplementedError
+    """One sentence per executed step, None where the preference does not select its cell.
+
+    Args:
+        steps: the executed steps, in order (the last one normally the stop).
+        plan: the plan that was executed.
+        preference: its locality and specificity choose the steps told, its corpus the words.
+
+    Raises:
+        PreferenceError: for a segment not on the plan's route (see ``find_states``).
+
+    Example:
+        >>> from planning import GridMDP, Objective, load_map, solve
+        >>> plan = solve(GridMDP(load_map("paper")), Objective.SHORTEST)
+        >>> narrate([ExecutedStep(13, Action.NORTH, 8, 13, SlipKind.STAY)], plan, Preference())
+        ('The robot tried to move north in grid 13 but slipped and stayed in grid 13.',)
+    """
+    context = route_context(plan)
+    selected = find_states(plan, preference, (step.cell for step in steps))
+    heading: Action | None = None
+    sentences: list[str | None] = []
+    for step in steps:
+        step = ExecutedStep(int(step.cell), Action(step.action), int(step.intended_cell),
+                            int(step.outcome_cell), SlipKind(step.slip))
+        told = step.cell in selected
+        sentences.append(_sentence(context, step, preference.corpus, heading) if told else None)
+        if step.action is not Action.STOP:
+            heading = step.slip.direction(step.action) or step.action
+    return tuple(sentences)

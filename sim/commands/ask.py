@@ -1,0 +1,41 @@
+"""``navexplain ask``: answer one question about the plan (paper section III-D and beyond)."""
+
+from __future__ import annotations
+
+import argparse
+
+from sim.arguments import (
+    add_json_argument,
+    add_map_argument,
+    add_preference_arguments,
+    print_result,
+)
+
+HELP = "answer one question about the plan, e.g. \"What if grid 13 were blocked?\""
+
+
+def add_arguments(parser: argparse.ArgumentParser) -> None:
+    """``MAP [prefs] "QUESTION" [--json]``."""
+    add_map_argument(parser)
+    add_preference_arguments(parser)
+    parser.add_argument("question", metavar="QUESTION",
+                        help="e.g. \"Why does the robot move east rather than take a different "
+                             "action in grid 12?\"")
+    add_json_argument(parser)
+
+
+def run(args: argparse.Namespace) -> int:
+    """Plan, answer and print."""
+    from explanation import Preference, answer
+    from planning import GridMDP, load_map, solve
+
+    grid_map = load_map(args.map)
+    preference = Preference.parse(args.objective, args.locality, args.specificity,
+                                  args.corpus, grid_map=grid_map)
+    plan = solve(GridMDP(grid_map), preference.objective)
+    result = answer(args.question, plan, preference)
+    document = {"map": grid_map.name, "question": args.question,
+                "preference": preference.to_dict(), "answer": result.text,
+                "kind": result.kind.value, "details": result.details}
+    print_result(args, document, result.text)
+    return 0

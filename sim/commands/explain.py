@@ -1,0 +1,58 @@
+"""``navexplain explain``: the explanation sentences of a plan (Algorithm 1), or the baseline."""
+
+from __future__ import annotations
+
+import argparse
+
+from sim.arguments import (
+    add_json_argument,
+    add_map_argument,
+    add_preference_arguments,
+    print_result,
+)
+
+HELP = "the explanation sentences of the plan, worded for the preference"
+
+
+def add_arguments(parser: argparse.ArgumentParser) -> None:
+    """``MAP [prefs] [--coverage nominal|contingency] [--basic] [--json]``."""
+    add_map_argument(parser)
+    add_preference_arguments(parser)
+    parser.add_argument("--coverage", default="nominal", choices=("nominal", "contingency"),
+                        help="explain the nominal route, or also every state the robot can "
+                             "slip into (marked off-route); default: nominal")
+    parser.add_argument("--basic", action="store_true",
+                        help="the study's baseline instead: one statement of the robot's "
+                             "actions, without reasoning, not personalized")
+    add_json_argument(parser)
+
+
+def run(args: argparse.Namespace) -> int:
+    """Plan, explain and print."""
+    from explanation import Coverage, Preference, basic_explanation, explain
+    from planning import GridMDP, load_map, solve
+    from sim.commands.plan import plan_document
+
+    grid_map = load_map(args.map)
+    preference = Preference.parse(args.objective, args.locality, args.specificity,
+                                  args.corpus, grid_map=grid_map)
+    plan = solve(GridMDP(grid_map), preference.objective)
+    document = plan_document(plan)
+    document["preference"] = preference.to_dict()
+    if args.basic:
+        text = basic_explanation(plan)
+        document.update(basic=True, sentences=[text])
+        print_result(args, document, text)
+        return 0
+    coverage = Coverage(args.coverage)
+    sentences = explain(plan, preference, coverage).texts()
+    document.update(basic=False, coverage=coverage.value, sentences=sentences)
+    if sentences:
+        text = "\n".join(f"{number}. {sentence}"
+                         for number, sentence in enumerate(sentences, start=1))
+    else:
+        text = (f"Nothing to explain: no state of the {preference.objective.value} plan's "
+                f"{'route' if coverage is Coverage.NOMINAL else 'walk'} matches locality "
+                f"{preference.locality} with specificity {preference.specificity.value}.")
+    print_result(args, document, text)
+    return 0
