@@ -24,7 +24,7 @@ The pose is the base link's frame (its centre of mass, see ``assets/robot/diffbo
 from __future__ import annotations
 
 import math
-from collections.abc import Callable
+from collections.abc import Callable, Sequence
 from typing import NamedTuple
 
 from assets import asset_path
@@ -169,6 +169,15 @@ class Robot:
         position, orientation = self._p.getBasePositionAndOrientation(
             self.body, physicsClientId=self.client)
         return Pose(position[0], position[1], _yaw_of(orientation))
+
+    def base_state(self) -> tuple[tuple[float, float, float], tuple[float, float, float, float]]:
+        """The base's position and orientation quaternion, as PyBullet reports them."""
+        return self._p.getBasePositionAndOrientation(self.body, physicsClientId=self.client)
+
+    def show(self, position: Sequence[float], orientation: Sequence[float]) -> None:
+        """Put the base at a recorded pose, for rendering only (the physics are not stepped)."""
+        self._p.resetBasePositionAndOrientation(self.body, position, orientation,
+                                                physicsClientId=self.client)
 
     def place(self, x: float, y: float, yaw: float) -> None:
         """Put the robot at rest at a pose (calibration trials start from a clean pose)."""

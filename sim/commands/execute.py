@@ -1,0 +1,99 @@
+"""``navexplain execute``: plan for the preference and execute the plan in PyBullet, no dialogue.
+
+Writes ``trace.json``, ``narration.txt`` and ``run.gif`` (unless ``--no-gif``) into
+``--out DIR`` (default: a new folder ``navexplain-out/execute-<UTC time>``). One line per
+executed step goes to standard error as the robot moves; the result goes to standard
+output, as text or, with ``--json``, as one JSON document.
+"""
+
+from __future__ import annotations
+
+import argparse
+import sys
+
+from explanation import Preference
+from explanation.errors import PreferenceError
+from planning import GridMDP, SlipKind, load_map, solve
+from sim.arguments import (
+    add_json_argument,
+    add_map_argument,
+    add_preference_arguments,
+    print_result,
+)
+
+HELP = "plan and execute in PyBullet, no dialogue: trace.json, narration.txt, run.gif"
+
+
+def add_arguments(parser: argparse.ArgumentParser) -> None:
+    """``MAP [prefs] [--out DIR] [--seed N] [--no-gif] [--force] [--max-steps N] [--json]``."""
+    add_map_argument(parser)
+    add_preference_arguments(parser)
+    parser.add_argument("--out", metavar="DIR",
+                        help="the folder for trace.json, narration.txt and run.gif (default: "
+                             "a new folder navexplain-out/execute-<time>)")
+    parser.add_argument("--seed", type=int, default=0,
+                        help="the seed of the slip draws; the same seed gives the same trace "
+                             "(default: 0)")
+    parser.add_argument("--no-gif", action="store_true",
+                        help="render no run.gif (physics only, much faster)")
+    parser.add_argument("--force", action="store_true",
+                        help="overwrite the files of an earlier run in --out")
+    parser.add_argument("--max-steps", type=int, default=None, metavar="N",
+                        help="stop after N steps if the destination is not reached (default: "
+                             "ten times the nominal route, at least 100)")
+    add_json_argument(parser)
+
+
+def _progress(index: int, total: int | None, message: str) -> None:
+    """Per-step lines on standard error; frame counts only on a terminal, on one line."""
+    if total is None:
+        sys.stderr.write(f"{message}\n")
+    elif sys.stderr.isatty():
+        sys.stderr.write(f"\r\033[K{message} {index}/{total}" + ("\n" if index == total else ""))
+    sys.stderr.flush()
+
+
+def run(args: argparse.Namespace) -> int:
+    """Plan, execute, narrate, write, report."""
+    from sim.dialogue import output_folder
+    from sim.execution import execute_plan
+
+    if args.seed < 0:
+        raise PreferenceError(f"--seed: expected a non-negative integer, got {args.seed}")
+    if args.max_steps is not None and args.max_steps < 1:
+        raise PreferenceError(f"--max-steps: expected a positive integer, got {args.max_steps}")
+    grid_map = load_map(args.map)
+    preference = Preference.parse(args.objective, args.locality, args.specificity, args.corpus,
+                                  grid_map=grid_map)
+    plan = solve(GridMDP(grid_map), preference.objective)
+    with output_folder(args, "execute") as folder:
+        result = execute_plan(plan, preference, folder, args.seed, gif=not args.no_gif,
+                              progress=_progress, max_steps=args.max_steps)
+    slips = sum(step.outcome.slip is not SlipKind.INTENDED for step in result.steps)
+    bumps = sum(step.outcome.bump for step in result.steps)
+    narration = [line for line in result.narration if line is not None]
+    document = {
+        "map": grid_map.name,
+        "seed": args.seed,
+        "preference": preference.to_dict(),
+        "reached_destination": result.reached_destination,
+        "steps_taken": len(result.steps),
+        "slips": slips,
+        "bumps": bumps,
+        "simulated_time": round(result.simulated_time, 4),
+        "frames": result.frame_count,
+        "narration": narration,
+        "files": {name: str(path) for name, path in sorted(result.files.items())},
+        "steps": [step.to_dict() for step in result.steps],
+    }
+    arrival = "reached the destination" if result.reached_destination else (
+        "did not reach the destination")
+    text = "\n".join([
+        f"map {grid_map.name}, preference {preference}, seed {args.seed}: the robot {arrival} "
+        f"in {len(result.steps)} steps ({slips} slipped, {bumps} of them bumps), "
+        f"{result.simulated_time:.1f} simulated seconds",
+        *(f"  {line}" for line in narration),
+        "wrote " + ", ".join(str(path) for _, path in sorted(result.files.items())),
+    ])
+    print_result(args, document, text)
+    return 0 if result.reached_destination else 1

@@ -1,0 +1,382 @@
+"""Executing a finalized plan in PyBullet: the closed loop of policy, slip and physics.
+
+The loop (the spec's "Execution in simulation"):
+    The robot starts centred on the start cell, facing north. Each step it reads its cell
+    from the simulated pose, takes the plan's action there, draws the step's outcome from
+    the MDP's transition model (``sim.slip.draw_transition``, one seeded NumPy generator
+    per run) and physically realises it (``sim.slip.realise``). The cell it ends in is
+    read back from the pose, and the next step applies the policy in that cell. The run
+    ends with ``stop`` at the destination, or after ``max_steps`` steps.
+
+Determinism:
+    A fresh ``p.DIRECT`` client per run, a fixed time step and the same sequence of
+    PyBullet calls make the physics repeatable; the draws depend only on the seed. The
+    trace holds simulated time only (no wall clock), rounded to 4 decimals, so the same
+    seed gives the same ``trace.json`` byte for byte. Frames for the GIF are rendered
+    after the physics, from recorded poses, so rendering cannot change the run.
+
+Outputs (``execute_plan``): ``trace.json``, ``narration.txt`` and ``run.gif``, each
+written atomically (``sim.output``).
+"""
+
+from __future__ import annotations
+
+import math
+import time
+from collections.abc import Callable, Sequence
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+
+from explanation import ExecutedStep, Preference, narrate
+from planning import Action, GridMDP, Plan, SlipKind, Transition, nominal_route
+from sim.output import atomic_write_json, atomic_write_text
+from sim.robot import TIME_STEP, Pose, Robot
+from sim.scene import Scene, build_scene, cell_center
+from sim.slip import StepOutcome, draw_transition, realise, realised_slip
+
+__all__ = [
+    "FRAME_INTERVAL",
+    "ExecutionResult",
+    "FrameSample",
+    "Progress",
+    "Simulation",
+    "TraceStep",
+    "describe_step",
+    "execute_plan",
+    "trace_document",
+]
+
+#: Simulated seconds between two GIF frames (10 frames per simulated second).
+FRAME_INTERVAL = 0.1
+#: The robot's heading at the start: north, up on the map.
+START_YAW = math.pi / 2
+#: Decimals kept for times and poses in ``trace.json``.
+_DECIMALS = 4
+
+#: ``progress(index, total_or_None, message)``: one call per executed step or rendered frame.
+Progress = Callable[[int, "int | None", str], None]
+
+
+@dataclass(frozen=True)
+class TraceStep:
+    """One executed step.
+
+    Attributes:
+        index: 0 for the first step.
+        cell: where the robot stood, read from its pose.
+        action: the plan's action in ``cell``.
+        intended_cell: where ``action`` leads without a slip (``cell`` when blocked).
+        drawn: the outcome drawn from the transition model.
+        outcome: how the step really ended, read from the pose after it.
+        start_time, end_time: simulated seconds since the run began.
+        pose: the robot's pose at ``end_time``.
+    """
+
+    index: int
+    cell: int
+    action: Action
+    intended_cell: int
+    drawn: Transition
+    outcome: StepOutcome
+    start_time: float
+    end_time: float
+    pose: Pose
+
+    @property
+    def executed_step(self) -> ExecutedStep:
+        """The step as the narration takes it."""
+        return ExecutedStep(self.cell, self.action, self.intended_cell, self.outcome.cell,
+                            self.outcome.slip)
+
+    def to_dict(self) -> dict:
+        """The step's ``trace.json`` entry (times and pose rounded to 4 decimals)."""
+        return {
+            "step": self.index,
+            "cell": self.cell,
+            "action": self.action.word,
+            "intended_cell": self.intended_cell,
+            "outcome_cell": self.outcome.cell,
+            "slip": self.outcome.slip.value,
+            "bump": self.outcome.bump,
+            "start_time": _round(self.start_time),
+            "time": _round(self.end_time),
+            "pose": {"x": _round(self.pose.x), "y": _round(self.pose.y),
+                     "yaw": _round(self.pose.yaw)},
+        }
+
+
+class FrameSample:
+    """The robot's base pose at one frame time, recorded during the run for the GIF."""
+
+    __slots__ = ("orientation", "position", "step", "time")
+
+    def __init__(self, time: float, step: int, position: tuple, orientation: tuple):
+        self.time, self.step, self.position, self.orientation = time, step, position, orientation
+
+
+@dataclass(frozen=True)
+class ExecutionResult:
+    """What an execution did and wrote.
+
+    Attributes:
+        steps: every executed step, in order.
+        narration: one sentence (or None, unselected by the preference) per step.
+        reached_destination: whether the run ended with ``stop`` at the destination.
+        simulated_time: simulated seconds of the whole run.
+        physics_seconds: wall-clock seconds the physics loop took (not in the trace).
+        frame_count: frames in ``run.gif`` (0 without a GIF).
+        files: name -> path of every file written.
+    """
+
+    steps: tuple[TraceStep, ...]
+    narration: tuple[str | None, ...]
+    reached_destination: bool
+    simulated_time: float
+    physics_seconds: float
+    frame_count: int
+    files: dict[str, Path]
+
+    @property
+    def speed_up(self) -> float:
+        """Simulated time over the physics loop's wall time."""
+        return self.simulated_time / self.physics_seconds if self.physics_seconds else math.inf
+
+
+def _round(value: float) -> float:
+    """``value`` to 4 decimals, without a negative zero."""
+    return round(value, _DECIMALS) + 0.0
+
+
+class Simulation:
+    """A fresh PyBullet DIRECT client holding a map's scene and the robot (a context manager).
+
+    Args:
+        mdp: the MDP whose map is built and whose transition model draws the slips.
+        time_step: the physics tick in seconds.
+        cell: where the robot starts (default: the map's start), facing north.
+    """
+
+    def __init__(self, mdp: GridMDP, time_step: float = TIME_STEP, cell: int | None = None):
+        import pybullet
+
+        self.mdp = mdp
+        self.client = pybullet.connect(pybullet.DIRECT)
+        try:
+            self.scene: Scene = build_scene(self.client, mdp.grid_map)
+            start = mdp.start if cell is None else cell
+            self.robot = Robot(self.client, *cell_center(mdp.grid_map, start), START_YAW,
+                               time_step=time_step)
+        except BaseException:
+            pybullet.disconnect(self.client)
+            raise
+
+    def __enter__(self) -> Simulation:
+        return self
+
+    def __exit__(self, *exc_info: object) -> None:
+        self.close()
+
+    def close(self) -> None:
+        """Disconnect the client (idempotent)."""
+        if self.client is not None:
+            import pybullet
+
+            pybullet.disconnect(self.client)
+            self.client = None
+
+    def cell(self) -> int | None:
+        """The cell the robot's pose is in (None off the map)."""
+        pose = self.robot.pose()
+        return self.scene.cell_at(pose.x, pose.y)
+
+    def step(self, index: int, cell: int, action: Action,
+             rng: np.random.Generator) -> TraceStep:
+        """Draw and realise one step of ``action`` from ``cell``; the outcome read from the pose."""
+        start_time = self.robot.time
+        drawn = draw_transition(self.mdp, cell, action, rng)
+        realise(self.robot, self.mdp, cell, action, drawn)
+        outcome = realised_slip(self.mdp, cell, action, self.cell(), drawn.slip)
+        return TraceStep(index, cell, action, self.mdp.move(cell, action), drawn, outcome,
+                         start_time, self.robot.time, self.robot.pose())
+
+    def run(self, plan: Plan, seed: int, max_steps: int | None = None,
+            progress: Progress | None = None,
+            on_step: Callable[[int], None] | None = None) -> tuple[TraceStep, ...]:
+        """Execute ``plan`` from the robot's cell until it stops at the destination.
+
+        Args:
+            plan: the finalized plan; its MDP must be this simulation's.
+            seed: the seed of the run's NumPy generator (the slip draws).
+            max_steps: the step cap (default: ten times the nominal route, at least 100).
+            progress: called once per executed step.
+            on_step: called with a step's index as it begins (e.g. to tag frames).
+        """
+        rng = np.random.default_rng(seed)
+        if max_steps is None:
+            max_steps = max(100, 10 * len(nominal_route(self.mdp, plan.policy)))
+        steps: list[TraceStep] = []
+        cell = self.cell()
+        while len(steps) < max_steps and cell is not None:
+            action = plan.action(cell)
+            if action is None:  # a cell the plan has no action for: it cannot reach the goal
+                break
+            if on_step is not None:
+                on_step(len(steps))
+            step = self.step(len(steps), cell, action, rng)
+            steps.append(step)
+            if progress is not None:
+                progress(step.index + 1, None, describe_step(self.mdp, step))
+            if action is Action.STOP:
+                break
+            cell = step.outcome.cell
+        return tuple(steps)
+
+
+def describe_step(mdp: GridMDP, step: TraceStep) -> str:
+    """A progress line: ``step 3: grid 22 north -> grid 17`` plus what went wrong, if anything."""
+    line = f"step {step.index + 1}: grid {step.cell} {step.action.word}"
+    if step.action is Action.STOP:
+        return f"{line} (arrived at {mdp.grid_map.place_name(step.cell) or 'the destination'})"
+    line += f" -> grid {step.outcome.cell}"
+    if step.outcome.bump:
+        return f"{line} (slip {step.outcome.slip.value}: bumped into a wall and came back)"
+    if step.outcome.slip is SlipKind.STAY:
+        return f"{line} (the wheels spun: stayed put)"
+    if step.outcome.slip is not SlipKind.INTENDED:
+        return f"{line} (slipped {step.outcome.slip.value})"
+    return line
+
+
+def trace_document(plan: Plan, seed: int, steps: Sequence[TraceStep],
+                   time_step: float = TIME_STEP) -> dict:
+    """The ``trace.json`` document: the run's settings and one entry per executed step."""
+    mdp = plan.mdp
+    model = mdp.transition_model
+    reached = bool(steps) and steps[-1].action is Action.STOP
+    return {
+        "map": mdp.grid_map.name,
+        "objective": plan.objective.value,
+        "seed": seed,
+        "transition_model": {"success_probability": model.success_probability,
+                             **{slip.value: model.probability(slip) for slip in SlipKind
+                                if slip is not SlipKind.INTENDED}},
+        "time_step": time_step,
+        "start": mdp.start,
+        "destination": mdp.destination,
+        "reached_destination": reached,
+        "steps_taken": len(steps),
+        "simulated_time": _round(steps[-1].end_time) if steps else 0.0,
+        "steps": [step.to_dict() for step in steps],
+    }
+
+
+class _FrameRecorder:
+    """Records the robot's pose every ``interval`` simulated seconds, tagged with the step."""
+
+    def __init__(self, robot: Robot, interval: float):
+        self.every = max(1, round(interval / robot.time_step))
+        self.step = 0
+        self.samples: list[FrameSample] = []
+        self.record(robot)
+
+    def record(self, robot: Robot) -> None:
+        """Keep the current base pose (the ``on_tick`` hook; only every ``every`` ticks)."""
+        if robot.ticks % self.every == 0:
+            position, orientation = robot.base_state()
+            self.samples.append(FrameSample(robot.time, self.step, position, orientation))
+
+    def begin_step(self, index: int) -> None:
+        """Frames from now on belong to step ``index``."""
+        self.step = index
+
+
+def execute_plan(plan: Plan, preference: Preference, out_dir: str | Path | None, seed: int,
+                 gif: bool = True, progress: Progress | None = None, *,
+                 max_steps: int | None = None, time_step: float = TIME_STEP,
+                 frame_interval: float = FRAME_INTERVAL, **render_options) -> ExecutionResult:
+    """Execute a finalized plan in PyBullet, narrate it, and write the run's files.
+
+    Args:
+        plan: the finalized plan (its MDP gives the map and the transition model).
+        preference: the user's preference, for the narration's wording and selection.
+        out_dir: the folder for ``trace.json``, ``narration.txt`` and ``run.gif``; created
+            if missing (the command line checks it first with ``prepare_output_folder``).
+            None writes nothing (benchmarks, tests).
+        seed: the seed of the slip draws; the same seed gives the same trace, byte for byte.
+        gif: render ``run.gif`` (frames every ``frame_interval`` simulated seconds, each
+            captioned with the narration of the step it shows).
+        progress: ``progress(index, total_or_None, message)`` per step, then per frame.
+        max_steps: the step cap (see ``Simulation.run``).
+        time_step: the physics tick, in seconds.
+        frame_interval: simulated seconds between frames.
+        **render_options: passed to the GIF renderer (e.g. ``size``).
+
+    Raises:
+        ValueError: when ``seed`` is negative.
+        OutputError: when a file cannot be written.
+    """
+    if int(seed) < 0:
+        raise ValueError(f"seed must be a non-negative integer, got {seed}")
+    seed = int(seed)
+    folder = None if out_dir is None else Path(out_dir)
+    if folder is not None:
+        folder.mkdir(parents=True, exist_ok=True)
+    with Simulation(plan.mdp, time_step) as simulation:
+        recorder = (_FrameRecorder(simulation.robot, frame_interval)
+                    if gif and folder is not None else None)
+        simulation.robot.on_tick = recorder.record if recorder else None
+        began = time.perf_counter()
+        steps = simulation.run(plan, seed, max_steps, progress,
+                               on_step=recorder.begin_step if recorder else None)
+        physics_seconds = time.perf_counter() - began
+        simulation.robot.on_tick = None
+        narration = narrate([step.executed_step for step in steps], plan, preference)
+        files: dict[str, Path] = {}
+        frame_count = 0
+        if folder is not None and recorder is not None:
+            from sim.gif import write_gif
+
+            frame_count = write_gif(
+                folder / "run.gif",
+                _captioned_frames(simulation, plan, recorder.samples, narration, progress,
+                                  render_options),
+                frame_interval)
+            files["run.gif"] = folder / "run.gif"
+    if folder is not None:
+        atomic_write_json(folder / "trace.json", trace_document(plan, seed, steps, time_step))
+        atomic_write_text(folder / "narration.txt",
+                          "".join(f"{line}\n" for line in narration if line is not None))
+        files.update({"trace.json": folder / "trace.json",
+                      "narration.txt": folder / "narration.txt"})
+    return ExecutionResult(
+        steps=steps, narration=narration,
+        reached_destination=bool(steps) and steps[-1].action is Action.STOP,
+        simulated_time=steps[-1].end_time if steps else 0.0, physics_seconds=physics_seconds,
+        frame_count=frame_count, files=files)
+
+
+def _captioned_frames(simulation: Simulation, plan: Plan, samples: Sequence[FrameSample],
+                      narration: Sequence[str | None], progress: Progress | None,
+                      render_options: dict):
+    """Replay the recorded poses in the run's client and render each as a captioned frame.
+
+    The robot is the only moving body, so putting its base back at a recorded pose shows
+    the scene exactly as it was then. A frame's caption is the narration of the step it
+    shows (blank where the preference selects no sentence for that step).
+    """
+    from sim.render import Renderer
+
+    route = [step.cell for step in nominal_route(plan.mdp, plan.policy)]
+    renderer = Renderer(simulation.scene, route, **render_options)
+    total_steps = len(narration)
+    trail: list[tuple[float, float]] = []
+    for number, sample in enumerate(samples, start=1):
+        simulation.robot.show(sample.position, sample.orientation)
+        trail.append(sample.position[:2])
+        step = min(sample.step, total_steps - 1)
+        yield renderer.capture(sample.position[:2], trail, narration[step] or "",
+                               f"step {step + 1} of {total_steps}")
+        if progress is not None:
+            progress(number, len(samples), "rendering frames")
