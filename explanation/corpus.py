@@ -34,6 +34,7 @@ __all__ = [
     "blocker",
     "find_corpus",
     "gerund",
+    "place_preposition",
     "route_context",
     "third_person",
 ]
@@ -211,6 +212,28 @@ def blocker(grid_map: GridMap, cell: int, direction: Action) -> str:
     return "an obstacle" if inside else "the wall"
 
 
+# Places one is "in" (rooms, areas); any other named place one is "at" (a desk, a dock).
+_ENCLOSURES = frozenset({
+    "start", "destination", "landmark", "room", "office", "lobby", "bay", "corner", "hall",
+    "hallway", "ward", "wing", "kitchen", "pharmacy", "boardroom", "atrium", "stairwell",
+    "garage", "warehouse", "yard", "aisle", "corridor", "passage", "lab", "laboratory",
+    "library", "cafeteria", "canteen", "lounge", "area", "zone", "bathroom", "bedroom",
+    "store", "storeroom", "workshop", "theatre", "theater", "clinic", "gym", "park", "garden",
+})
+
+
+def place_preposition(name: str) -> str:
+    """The preposition of a place: "in" a room or area ("in the lobby"), else "at" (a dock).
+
+    The default names ("the start", "the landmark", "landmark 2") take "in", as in the
+    paper's "moves along the corridor in the start".
+    """
+    words = name.lower().replace("-", " ").split()
+    if len(words) >= 2 and words[-2] == "landmark" and words[-1].isdigit():
+        return "in"
+    return "in" if words and words[-1] in _ENCLOSURES else "at"
+
+
 def _area(kind: CellKind) -> str:
     return "the crowded passage" if kind.is_crowded else "the corridor"
 
@@ -243,10 +266,13 @@ class LandmarkVocabulary(Vocabulary):
         """A named place ("in the start"), else where on the route or near what the cell is."""
         grid_map = context.grid_map
         name = grid_map.place_name(state)
-        if name is not None:
-            return f"in {name}"
         target = context.plan.mdp.move(state, action)
-        if action is not Action.STOP and target != state and grid_map.place_name(target):
+        moves_to_place = (action is not Action.STOP and target != state
+                          and grid_map.place_name(target) is not None)
+        if name is not None:
+            # "moves to the pharmacy from the pharmacy counter", not "in" it.
+            return f"from {name}" if moves_to_place else f"{place_preposition(name)} {name}"
+        if moves_to_place:
             # "moves to the landmark on the way to the landmark" would say it twice.
             return f"from {_area(grid_map.kind(state))}"
         if not off_route and context.is_on_route(state):

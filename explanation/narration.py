@@ -23,7 +23,14 @@ from __future__ import annotations
 from collections.abc import Sequence
 from typing import NamedTuple
 
-from explanation.corpus import RouteContext, base_form, blocker, find_corpus, route_context
+from explanation.corpus import (
+    RouteContext,
+    base_form,
+    blocker,
+    find_corpus,
+    place_preposition,
+    route_context,
+)
 from explanation.explain import find_states
 from explanation.preference import Corpus, Preference
 from planning import Action, Plan, SlipKind
@@ -61,7 +68,7 @@ def _outcome_place(context: RouteContext, step: ExecutedStep, corpus: Corpus) ->
     grid_map = context.grid_map
     name = grid_map.place_name(step.outcome_cell)
     if name is not None:
-        return f"into {name}"
+        return f"{'into' if place_preposition(name) == 'in' else 'to'} {name}"
     if grid_map.is_crowded(step.outcome_cell):
         return "into the crowded passage"
     return "into the corridor" if grid_map.is_crowded(step.cell) else "along the corridor"
@@ -74,7 +81,7 @@ def _stayed_place(context: RouteContext, step: ExecutedStep, corpus: Corpus) -> 
     grid_map = context.grid_map
     name = grid_map.place_name(step.cell)
     if name is not None:
-        return f"in {name}"
+        return f"{place_preposition(name)} {name}"
     return "in the crowded passage" if grid_map.is_crowded(step.cell) else "in the corridor"
 
 
