@@ -80,7 +80,8 @@ class _Locator:
 
         Falls back to the table's header, then None. Matches inside the layout are skipped.
         """
-        forms = "|".join(re.escape(form) for form in (key, json.dumps(key), f"'{key}'"))
+        forms = "|".join(re.escape(form) for form in (
+            key, json.dumps(key), json.dumps(key, ensure_ascii=False), f"'{key}'"))
         start, end = 0, len(self.text)
         if table is not None:
             header = self._search(rf"^[ \t]*\[[ \t]*{re.escape(table)}[ \t]*\]", 0, end)
