@@ -293,13 +293,14 @@ def _route_unchanged(old_plan: Plan, new_plan: Plan) -> PlanConflict | None:
     old = route_statistics(old_plan.mdp, old_plan.policy)
     new = route_statistics(new_plan.mdp, new_plan.policy)
     if (old.expected_steps, old.expected_crowded) == (new.expected_steps, new.expected_crowded):
-        numbers = "and the plan is the same everywhere"
+        numbers = "the plan is the same everywhere"
     else:
         numbers = (f"only the actions after a slip differ (expected steps {old.expected_steps:.2f}"
                    f" -> {new.expected_steps:.2f}, expected crowded entries "
                    f"{old.expected_crowded:.2f} -> {new.expected_crowded:.2f})")
-    message = (f"Note: {new_plan.objective.phrase} takes the same route as "
-               f"{old_plan.objective.phrase} on this map, {numbers}.")
+    route = " -> ".join(str(step.cell) for step in old_route)
+    message = (f"Note: re-planning for {new_plan.objective.phrase} gives the same route as "
+               f"{old_plan.objective.phrase} ({route}); {numbers}.")
     return PlanConflict(PlanConflictKind.ROUTE_UNCHANGED, message)
 
 

@@ -120,6 +120,11 @@ class UpdateRecord:
     plan_index: int
 
 
+def _sentence(text: str) -> str:
+    """``text`` ending with a full stop, unless it already ends with punctuation."""
+    return text if text.endswith((".", "?", "!")) else text + "."
+
+
 class _Rejected(Exception):
     """A reply the current prompt does not accept; its message says why."""
 
@@ -403,6 +408,8 @@ class Session:
         choice = self._prompt.match(text)
         if choice is not None:
             return choice.value
+        if text.isdigit():
+            raise _Rejected(f"There is no choice {text}; {self._prompt.valid_replies()}.")
         if self._prompt.typed and text:
             try:
                 return parse_element(self.grid_map, self._element, text)
@@ -422,7 +429,7 @@ class Session:
             try:
                 changes[name.lower()] = parse_element(self.grid_map, name.lower(), value)
             except PreferenceError as error:
-                raise _Rejected(f"{name.lower()}: {error}.") from None
+                raise _Rejected(_sentence(f"{name.lower()}: {error}")) from None
         return changes
 
     def _yes(self, text: str) -> bool:
