@@ -26,7 +26,7 @@ Everything is created with an explicit ``physicsClientId``; the caller owns the 
 from __future__ import annotations
 
 import math
-from collections.abc import Mapping
+from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
 from types import MappingProxyType
 
@@ -46,9 +46,11 @@ __all__ = [
     "WALL_THICKNESS",
     "Scene",
     "action_heading",
+    "add_floor_mesh",
     "build_scene",
     "cell_at",
     "cell_center",
+    "star_outline",
 ]
 
 #: Side of a cell, in metres.
@@ -202,12 +204,12 @@ def build_scene(client: int, grid_map: GridMap) -> Scene:
         kinds = [kind for kind, name in _TILE_COLOUR.items() if name == colour]
         cells = np.flatnonzero(np.isin(grid_map.kinds.ravel(), kinds))
         if cells.size:
-            tiles[colour] = _create_mesh_bodies(
-                p, client, _tile_mesh(grid_map, cells), COLOURS[colour], _TILE_Z)
-    grid = _create_mesh_bodies(p, client, _grid_mesh(grid_map), COLOURS["grid"], _GRID_Z)
+            tiles[colour] = add_floor_mesh(
+                client, _tile_mesh(grid_map, cells), COLOURS[colour], _TILE_Z)
+    grid = add_floor_mesh(client, _grid_mesh(grid_map), COLOURS["grid"], _GRID_Z)
     landmarks = grid_map.landmarks
-    stars = (_create_mesh_bodies(p, client, _star_mesh(grid_map, landmarks),
-                                 COLOURS["landmark"], _STAR_Z) if landmarks else ())
+    stars = (add_floor_mesh(client, _star_mesh(grid_map, landmarks), COLOURS["landmark"],
+                            _STAR_Z) if landmarks else ())
     obstacle_cells = grid_map.cells_of_kind(CellKind.OBSTACLE)
     obstacles = dict(zip(obstacle_cells, _create_obstacles(p, client, grid_map, obstacle_cells),
                          strict=True))
@@ -236,13 +238,18 @@ def _create_floor(p, client: int) -> int:
     return floor
 
 
-def _create_mesh_bodies(p, client: int, mesh: tuple[np.ndarray, np.ndarray],
-                        colour: tuple[float, ...], z: float) -> tuple[int, ...]:
-    """Static visual-only bodies showing one triangle mesh (vertices, triangle indices).
+def add_floor_mesh(client: int, mesh: tuple[np.ndarray, np.ndarray],
+                   colour: Sequence[float], z: float) -> tuple[int, ...]:
+    """Static visual-only bodies showing a flat, upward-facing triangle mesh at height ``z``.
+
+    ``mesh`` is ``(vertices (N, 3), triangles (M, 3) of vertex indices)``, counter-clockwise
+    seen from above; ``colour`` is RGBA in 0..1. Nothing collides with these bodies.
 
     The mesh is split into pieces of at most ``_MAX_MESH_VERTICES`` vertices, PyBullet's
     limit per shape being a little above 100 000; a 100x100 map needs one piece per layer.
     """
+    import pybullet as p
+
     vertices, indices = mesh
     bodies = []
     for first in range(0, len(indices), _MAX_MESH_TRIANGLES):
@@ -298,11 +305,20 @@ def _rectangles_mesh(rectangles: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     return vertices.reshape(-1, 3), indices
 
 
+def star_outline(radius: float) -> np.ndarray:
+    """The ten ``(x, y)`` corners of the landmark star of outer ``radius``, around (0, 0).
+
+    Counter-clockwise with y up, the first point facing north; inner corners at
+    ``_STAR_INNER / _STAR_OUTER`` of the radius.
+    """
+    angles = math.pi / 2 + np.arange(10) * math.pi / 5
+    radii = np.where(np.arange(10) % 2 == 0, 1.0, _STAR_INNER / _STAR_OUTER) * radius
+    return np.stack([radii * np.cos(angles), radii * np.sin(angles)], axis=1)
+
+
 def _star_mesh(grid_map: GridMap, cells: tuple[int, ...]) -> tuple[np.ndarray, np.ndarray]:
     """A flat five-pointed star on each cell: a fan of ten triangles around its centre."""
-    angles = math.pi / 2 + np.arange(10) * math.pi / 5  # first point faces north
-    radii = np.where(np.arange(10) % 2 == 0, _STAR_OUTER, _STAR_INNER) * CELL_SIZE
-    outline = np.stack([radii * np.cos(angles), radii * np.sin(angles)], axis=1)
+    outline = star_outline(_STAR_OUTER * CELL_SIZE)
     vertices, indices = [], []
     for number, cell in enumerate(cells):
         x, y = cell_center(grid_map, cell)

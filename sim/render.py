@@ -1,0 +1,508 @@
+"""Off-screen frames of an execution: scene, route, trail, legend, step, caption.
+
+Each frame shows the scene, the planned route, the robot's trail, a legend, a step counter
+and a caption band with the current narration sentence.
+
+Frame layout, top to bottom, all ``width`` pixels wide:
+    header: the title on the left, the step label (e.g. "step 3 of 9") on the right;
+    map view: ``pybullet.getCameraImage`` with the CPU renderer (``ER_TINY_RENDERER``, no
+    display, no GPU) from a camera tilted ``TILT_DEGREES`` off vertical, looking north,
+    framing the whole map and its border;
+    legend: the colours of the corridor, crowded passage, start / destination, landmark,
+    obstacle, planned route and trail;
+    caption band: the narration sentence, word-wrapped to at most ``CAPTION_LINES`` lines.
+
+The planned route is scene geometry (a violet polyline through the cell centres with an
+arrowhead on every step, a few millimetres above the tiles), so the robot drives over it
+and obstacles hide it as they would. The trail and the cell numbers are drawn in image
+space, after projecting world points with the camera's view and projection matrices.
+
+Cost: ``getCameraImage`` is the floor of each frame; everything else is cached. The
+header, legend and caption band images are drawn once per distinct text, and the cell
+numbers and the page colour outside the map form one static overlay, pasted per frame.
+"""
+
+from __future__ import annotations
+
+import functools
+import itertools
+import math
+from collections.abc import Sequence
+from dataclasses import dataclass
+
+import numpy as np
+from PIL import Image, ImageDraw, ImageFont
+
+from sim.scene import (
+    CELL_SIZE,
+    COLOURS,
+    OBSTACLE_HEIGHT,
+    WALL_HEIGHT,
+    WALL_THICKNESS,
+    Scene,
+    add_floor_mesh,
+    star_outline,
+)
+
+__all__ = ["CAPTION_LINES", "TILT_DEGREES", "Camera", "Renderer", "frame_camera", "wrap_text"]
+
+#: Camera tilt off vertical (the camera sits south of the map, looking north) and its
+#: vertical field of view, in degrees.
+TILT_DEGREES = 16.0
+FIELD_OF_VIEW_DEGREES = 28.0
+#: The map view's height is kept between these multiples of its width.
+MIN_VIEW_ASPECT, MAX_VIEW_ASPECT = 0.45, 1.25
+#: Lines of narration the caption band holds; longer sentences get a smaller font.
+CAPTION_LINES = 3
+#: Colours of the frame around the map view, as 8-bit RGB.
+PAGE = (246, 247, 249)
+INK = (52, 56, 64)
+BAND = (30, 35, 45)
+BAND_TEXT = (250, 250, 250)
+ACCENT = (255, 196, 112)
+ROUTE = (0.46, 0.22, 0.86, 1.0)
+TRAIL = (0, 150, 136)
+#: Route geometry: line width, arrowhead size (metres) and height above the floor.
+_ROUTE_WIDTH, _ARROW_SIZE, _ROUTE_Z = 0.07, 0.24, 0.006
+#: Smallest cell, in pixels, that gets its id written on it.
+_MIN_LABELLED_CELL = 30
+#: Light from above and a little south-east: tops are lit almost fully (ambient + diffuse
+#: close to 1, so the tile colours show as given), walls facing the camera a little less.
+_LIGHT = {"lightDirection": [0.25, -0.5, 1.0], "lightAmbientCoeff": 0.62,
+          "lightDiffuseCoeff": 0.42, "lightSpecularCoeff": 0.0}
+#: Trail points closer than this to the robot's centre are hidden under the robot.
+_TRAIL_HIDDEN_RADIUS = 0.2
+
+
+def _rgb(colour: Sequence[float]) -> tuple[int, int, int]:
+    """8-bit RGB of a 0..1 RGBA colour."""
+    return tuple(round(255 * channel) for channel in colour[:3])
+
+
+@functools.lru_cache(maxsize=32)
+def _font(size: int) -> ImageFont.ImageFont | ImageFont.FreeTypeFont:
+    """Pillow's bundled scalable font at ``size`` pixels (Pillow >= 10.1 with FreeType)."""
+    return ImageFont.load_default(size=size)
+
+
+def wrap_text(text: str, font: ImageFont.FreeTypeFont, width: float) -> list[str]:
+    """Greedy word wrap: the lines of ``text`` each at most ``width`` pixels in ``font``.
+
+    A single word wider than ``width`` gets a line of its own.
+    """
+    lines: list[str] = []
+    for word in text.split():
+        if lines and font.getlength(f"{lines[-1]} {word}") <= width:
+            lines[-1] = f"{lines[-1]} {word}"
+        else:
+            lines.append(word)
+    return lines
+
+
+# -- camera ---------------------------------------------------------------------------------
+@dataclass(frozen=True)
+class Camera:
+    """A pinhole camera: image size and OpenGL matrices (column-major, as PyBullet takes).
+
+    Attributes:
+        width: image width in pixels.
+        height: image height in pixels.
+        view_matrix: world -> eye transform, 16 floats, column-major.
+        projection_matrix: eye -> clip transform, 16 floats, column-major.
+    """
+
+    width: int
+    height: int
+    view_matrix: tuple[float, ...]
+    projection_matrix: tuple[float, ...]
+
+    def project(self, points: np.ndarray) -> np.ndarray:
+        """Pixel ``(column, row)`` coordinates of world points ``(N, 3)``, rows from the top.
+
+        ``clip = P V [x y z 1]``; ``ndc = clip[:3] / clip[3]``; column ``(ndc_x + 1) w / 2``,
+        row ``(1 - ndc_y) h / 2``.
+        """
+        points = np.asarray(points, dtype=float).reshape(-1, 3)
+        homogeneous = np.concatenate([points, np.ones((len(points), 1))], axis=1)
+        transform = (np.reshape(self.projection_matrix, (4, 4)).T
+                     @ np.reshape(self.view_matrix, (4, 4)).T)
+        clip = homogeneous @ transform.T
+        ndc = clip[:, :2] / clip[:, 3:4]
+        return np.stack([(ndc[:, 0] + 1) * self.width / 2,
+                         (1 - ndc[:, 1]) * self.height / 2], axis=1)
+
+
+def _look_at(eye: np.ndarray, target: np.ndarray, up: np.ndarray) -> np.ndarray:
+    """The row-major view matrix of a camera at ``eye`` looking at ``target`` (gluLookAt)."""
+    forward = (target - eye) / np.linalg.norm(target - eye)
+    side = np.cross(forward, up)
+    side /= np.linalg.norm(side)
+    true_up = np.cross(side, forward)
+    view = np.eye(4)
+    view[0, :3], view[1, :3], view[2, :3] = side, true_up, -forward
+    view[:3, 3] = -view[:3, :3] @ eye
+    return view
+
+
+def _perspective(fov_degrees: float, near: float, far: float) -> np.ndarray:
+    """The row-major perspective projection of a square image (gluPerspective)."""
+    focal = 1.0 / math.tan(math.radians(fov_degrees) / 2)
+    return np.array([[focal, 0, 0, 0], [0, focal, 0, 0],
+                     [0, 0, (far + near) / (near - far), 2 * far * near / (near - far)],
+                     [0, 0, -1, 0]])
+
+
+def frame_camera(scene: Scene, width: int, tilt_degrees: float = TILT_DEGREES,
+                 fov_degrees: float = FIELD_OF_VIEW_DEGREES) -> Camera:
+    """A camera south of the map, tilted ``tilt_degrees`` off vertical, framing it whole.
+
+    The map, its border wall and the obstacles' tops are projected with a square
+    perspective; the image height follows the projected box's aspect (clamped to
+    ``[MIN_VIEW_ASPECT, MAX_VIEW_ASPECT]`` times ``width``), and an off-centre scale of the
+    projection fits the box to the image with a 3 % margin.
+    """
+    map_width, map_height = scene.size
+    reach = WALL_THICKNESS
+    target = np.array([map_width / 2, map_height / 2, 0.0])
+    radius = 0.5 * math.hypot(map_width + 2 * reach, map_height + 2 * reach)
+    distance = 1.15 * radius / math.tan(math.radians(fov_degrees) / 2)
+    tilt = math.radians(tilt_degrees)
+    eye = target + distance * np.array([0.0, -math.sin(tilt), math.cos(tilt)])
+    view = _look_at(eye, target, np.array([0.0, math.cos(tilt), math.sin(tilt)]))
+    near, far = max(0.1, distance - 2 * radius), distance + 2 * radius
+    projection = _perspective(fov_degrees, near, far)
+    top = max(OBSTACLE_HEIGHT, WALL_HEIGHT)
+    corners = np.array([[x, y, z] for x in (-reach, map_width + reach)
+                        for y in (-reach, map_height + reach) for z in (0.0, top)])
+    clip = np.concatenate([corners, np.ones((8, 1))], axis=1) @ (projection @ view).T
+    ndc = clip[:, :2] / clip[:, 3:4]
+    low, high = ndc.min(axis=0), ndc.max(axis=0)
+    extent = (high - low) * 1.06
+    aspect = min(max(extent[1] / extent[0], MIN_VIEW_ASPECT), MAX_VIEW_ASPECT)
+    height = 2 * round(width * aspect / 2)
+    # Uniform pixels: widen whichever extent is short of the image's aspect.
+    extent = np.maximum(extent, [extent[1] * width / height, extent[0] * height / width])
+    centre = (low + high) / 2
+    fit = np.eye(4)
+    fit[0, 0], fit[1, 1] = 2 / extent[0], 2 / extent[1]
+    fit[0, 3], fit[1, 3] = -2 * centre[0] / extent[0], -2 * centre[1] / extent[1]
+    # Rows x_clip' = s (x_clip - c w_clip) keep the matrix projective: ndc' = s (ndc - c).
+    return Camera(int(width), int(height), tuple(view.T.ravel()),
+                  tuple((fit @ projection).T.ravel()))
+
+
+# -- the planned route as scene geometry ----------------------------------------------------
+def route_mesh(scene: Scene, route_cells: Sequence[int]) -> tuple[np.ndarray, np.ndarray]:
+    """A flat polyline through the route's cell centres, with an arrowhead on every step.
+
+    Each step from cell ``a`` to cell ``b`` is a quad of width ``_ROUTE_WIDTH`` extended by
+    half its width at both ends (so corners close), plus a triangle at its midpoint
+    pointing from ``a`` to ``b``. Repeated cells are skipped. Returns
+    ``(vertices, triangles)`` for ``sim.scene.add_floor_mesh``.
+    """
+    centres = np.array([scene.cell_center(cell) for cell in route_cells], dtype=float)
+    if len(centres):
+        keep = np.ones(len(centres), dtype=bool)
+        keep[1:] = np.any(np.diff(centres, axis=0) != 0, axis=1)
+        centres = centres[keep]
+    polygons = []
+    for start, end in itertools.pairwise(centres):
+        along = (end - start) / np.linalg.norm(end - start)
+        across = np.array([-along[1], along[0]])  # along rotated +90 degrees
+        half = _ROUTE_WIDTH / 2
+        first, last = start - along * half, end + along * half
+        polygons.append([first - across * half, last - across * half,
+                         last + across * half, first + across * half])
+        middle, size = (start + end) / 2, _ARROW_SIZE
+        polygons.append([middle - along * 0.4 * size - across * 0.5 * size,
+                         middle + along * 0.6 * size,
+                         middle - along * 0.4 * size + across * 0.5 * size])
+    vertices, triangles = [], []
+    for polygon in polygons:  # convex, counter-clockwise: a fan from the first corner
+        base = len(vertices)
+        vertices.extend([x, y, 0.0] for x, y in polygon)
+        triangles.extend([base, base + k, base + k + 1] for k in range(1, len(polygon) - 1))
+    return (np.array(vertices, dtype=float).reshape(-1, 3),
+            np.array(triangles, dtype=np.int64).reshape(-1, 3))
+
+
+# -- the renderer -----------------------------------------------------------------------------
+class Renderer:
+    """Renders frames of a scene with the planned route, for the execution GIF.
+
+    Construction adds the route (visual-only, no collision) to the scene's client, frames
+    the camera, renders the static scene once (to find which pixels show the floor, for the
+    cell numbers) and draws the legend. Each ``capture`` then costs one
+    ``getCameraImage`` plus a few cached pastes and the trail's polyline.
+
+    Example:
+        >>> renderer = Renderer(scene, [cell for cell, _ in route], width=480)
+        >>> frame = renderer.capture(robot.pose[:2], trail, "The robot moves east in grid 20.",
+        ...                          "step 1 of 8")
+        >>> frame.shape  # (renderer.height, 480, 3), uint8
+    """
+
+    def __init__(self, scene: Scene, route_cells: Sequence[int], width: int = 480,
+                 title: str | None = None):
+        """Prepare the camera, the route geometry and the cached parts of every frame.
+
+        Args:
+            scene: the built scene (``sim.scene.build_scene``); its client must be alive.
+            route_cells: the planned (nominal) route's cells, start first.
+            width: frame width in pixels (160 or more); the height follows the map's shape.
+            title: the header's text; default ``"<map name> map"``.
+
+        Raises:
+            ValueError: when ``width`` is below 160 or a route cell is not on the map.
+        """
+        if width < 160:
+            raise ValueError(f"frame width {width} is too small; expected 160 pixels or more")
+        import pybullet
+
+        self._pybullet = pybullet
+        self.scene = scene
+        self.camera = frame_camera(scene, width)
+        self.route_bodies = add_floor_mesh(scene.client, route_mesh(scene, route_cells),
+                                           ROUTE, _ROUTE_Z)
+        self.title = title if title is not None else f"{scene.grid_map.name or 'grid'} map"
+        scale = width / 480
+        self._header_font = _font(round(15 * scale))
+        self._legend_font = _font(round(12 * scale))
+        self._caption_size = round(16 * scale)
+        self._header_height = round(30 * scale)
+        self._legend = self._draw_legend(scale)
+        self._caption_height = round(CAPTION_LINES * 1.3 * self._caption_size + 20 * scale)
+        self._trail_width = max(2, round(3 * scale))
+        self._view_top = self._header_height
+        self._legend_top = self._view_top + self.camera.height
+        self._caption_top = self._legend_top + self._legend.height
+        self.height = self._caption_top + self._caption_height
+        self.width = width
+        self._overlay = self._draw_overlay()
+        self._headers: dict[str, Image.Image] = {}
+        self._captions: dict[str, Image.Image] = {}
+
+    # -- per frame ------------------------------------------------------------------------
+    def render_view(self, segmentation: bool = False) -> tuple[np.ndarray, np.ndarray | None]:
+        """The map view alone, straight from ``getCameraImage`` (the cost floor of a frame).
+
+        Returns:
+            ``(rgba (h, w, 4) uint8, segmentation (h, w) int32 body ids or None)``; the
+            segmentation is -1 where no body is seen.
+        """
+        p, camera = self._pybullet, self.camera
+        flags = 0 if segmentation else p.ER_NO_SEGMENTATION_MASK
+        _, _, rgba, _, mask = p.getCameraImage(
+            camera.width, camera.height, camera.view_matrix, camera.projection_matrix,
+            renderer=p.ER_TINY_RENDERER, shadow=0, flags=flags, physicsClientId=self.scene.client,
+            **_LIGHT)
+        rgba = np.reshape(rgba, (camera.height, camera.width, 4))
+        if not segmentation:
+            return rgba, None
+        return rgba, np.reshape(mask, (camera.height, camera.width)).astype(np.int32)
+
+    def _render_image(self) -> Image.Image:
+        """The map view as a Pillow RGBA image sharing the rendered buffer."""
+        rgba, _ = self.render_view()
+        return Image.frombuffer("RGBA", (self.camera.width, self.camera.height),
+                                np.ascontiguousarray(rgba), "raw", "RGBA", 0, 1)
+
+    def capture(self, robot_xy: Sequence[float], trail: Sequence[Sequence[float]],
+                caption: str, step_label: str) -> np.ndarray:
+        """One frame: the scene as it is now, the trail, the caption and the step label.
+
+        Args:
+            robot_xy: the robot's ``(x, y)`` now; the trail's last stretch under it is hidden.
+            trail: the robot's ``(x, y)`` positions so far (any length, oldest first).
+            caption: the narration sentence of the current step.
+            step_label: the header's right-hand text, e.g. ``"step 3 of 9"``.
+
+        Returns:
+            ``(height, width, 3)`` uint8 RGB.
+        """
+        rgb = self._render_image()
+        frame = Image.new("RGB", (self.width, self.height))
+        view = rgb.convert("RGB")
+        view.paste(self._overlay, (0, 0), self._overlay)
+        self._draw_trail(view, robot_xy, trail)
+        frame.paste(self._header(step_label), (0, 0))
+        frame.paste(view, (0, self._view_top))
+        frame.paste(self._legend, (0, self._legend_top))
+        frame.paste(self._caption(caption), (0, self._caption_top))
+        return np.asarray(frame)
+
+    def _draw_trail(self, view: Image.Image, robot_xy: Sequence[float],
+                    trail: Sequence[Sequence[float]]) -> None:
+        """The trail as a polyline in image space, stopping at the robot's edge."""
+        points = np.asarray(trail, dtype=float).reshape(-1, 2)
+        if len(points) < 2:
+            return
+        offsets = points - np.asarray(robot_xy[:2], dtype=float)
+        near = np.hypot(offsets[:, 0], offsets[:, 1]) < _TRAIL_HIDDEN_RADIUS
+        if near[-1]:  # hide the tail still under the robot, not earlier visits of its cell
+            far = np.flatnonzero(~near)
+            points = points[:far[-1] + 1] if far.size else points[:0]
+        if len(points) < 2:
+            return
+        floor = np.concatenate([points, np.full((len(points), 1), _ROUTE_Z)], axis=1)
+        pixels = self.camera.project(floor)
+        ImageDraw.Draw(view).line([tuple(point) for point in pixels], fill=TRAIL,
+                                  width=self._trail_width, joint="curve")
+
+    # -- cached parts -----------------------------------------------------------------------
+    def _header(self, step_label: str) -> Image.Image:
+        """The header band: the title on the left, ``step_label`` on the right (cached)."""
+        header = self._headers.get(step_label)
+        if header is None:
+            header = Image.new("RGB", (self.width, self._header_height), BAND)
+            draw = ImageDraw.Draw(header)
+            margin, middle = round(self._header_height * 0.4), self._header_height / 2
+            draw.text((margin, middle), self.title, font=self._header_font, fill=BAND_TEXT,
+                      anchor="lm")
+            draw.text((self.width - margin, middle), step_label, font=self._header_font,
+                      fill=ACCENT, anchor="rm")
+            self._headers[step_label] = header
+        return header
+
+    def _caption(self, caption: str) -> Image.Image:
+        """The caption band with ``caption`` wrapped to ``CAPTION_LINES`` lines (cached).
+
+        A sentence too long for the lines at the normal size is set in a smaller font (down
+        to 75 %), and cut with an ellipsis only if it still does not fit.
+        """
+        band = self._captions.get(caption)
+        if band is not None:
+            return band
+        margin = round(self._caption_size * 0.9)
+        usable = self.width - 2 * margin
+        for size in range(self._caption_size, round(0.75 * self._caption_size) - 1, -1):
+            font = _font(size)
+            lines = wrap_text(caption, font, usable)
+            if len(lines) <= CAPTION_LINES:
+                break
+        if len(lines) > CAPTION_LINES:
+            lines = lines[:CAPTION_LINES]
+            while lines[-1] and font.getlength(lines[-1] + " …") > usable:
+                lines[-1] = lines[-1].rsplit(" ", 1)[0] if " " in lines[-1] else ""
+            lines[-1] = f"{lines[-1]} …".strip()
+        band = Image.new("RGB", (self.width, self._caption_height), BAND)
+        draw = ImageDraw.Draw(band)
+        line_height = 1.3 * font.size
+        top = (self._caption_height - line_height * len(lines)) / 2 + line_height / 2
+        for number, line in enumerate(lines):
+            draw.text((margin, top + number * line_height), line, font=font, fill=BAND_TEXT,
+                      anchor="lm")
+        self._captions[caption] = band
+        return band
+
+    def _draw_legend(self, scale: float) -> Image.Image:
+        """The legend strip: a swatch and a word for each colour, flowed into rows."""
+        font, swatch = self._legend_font, round(12 * scale)
+        gap, pad, row_height = round(14 * scale), round(8 * scale), round(20 * scale)
+        items = [("corridor", "corridor"), ("crowded", "crowded"),
+                 ("endpoint", "start / destination"), ("landmark", "landmark"),
+                 ("obstacle", "obstacle"), ("route", "planned route"), ("trail", "trail")]
+        widths = [swatch + round(5 * scale) + font.getlength(text) for _, text in items]
+        rows: list[list[int]] = [[]]
+        used = pad
+        for index, item_width in enumerate(widths):
+            if rows[-1] and used + item_width > self.camera.width - pad:
+                rows.append([])
+                used = pad
+            rows[-1].append(index)
+            used += item_width + gap
+        legend = Image.new("RGB", (self.camera.width, 2 * pad + row_height * len(rows)), PAGE)
+        draw = ImageDraw.Draw(legend)
+        for row_number, row in enumerate(rows):
+            row_width = sum(widths[i] for i in row) + gap * (len(row) - 1)
+            x = (self.camera.width - row_width) / 2
+            middle = pad + row_height * (row_number + 0.5)
+            for index in row:
+                kind, text = items[index]
+                box = (x, middle - swatch / 2, x + swatch, middle + swatch / 2)
+                _draw_swatch(draw, kind, box, scale)
+                draw.text((x + swatch + round(5 * scale), middle), text, font=font, fill=INK,
+                          anchor="lm")
+                x += widths[index] + gap
+        return legend
+
+    def _draw_overlay(self) -> Image.Image:
+        """The static RGBA overlay of the map view: page colour and cell numbers.
+
+        The static scene is rendered once with its segmentation mask: pixels that show no
+        body get the page colour, and each cell number is kept only where its own tile (or
+        obstacle top) is seen, so a box never carries a number of the floor behind it.
+        """
+        grid_map, camera = self.scene.grid_map, self.camera
+        _, segmentation = self.render_view(segmentation=True)
+        overlay = np.zeros((camera.height, camera.width, 4), dtype=np.uint8)
+        overlay[segmentation < 0] = (*PAGE, 255)
+        corner = camera.project([[0, 0, 0], [CELL_SIZE, 0, 0]])
+        cell_pixels = float(np.abs(corner[1, 0] - corner[0, 0]))
+        if cell_pixels >= _MIN_LABELLED_CELL:
+            labels = Image.new("RGBA", (camera.width, camera.height), (0, 0, 0, 0))
+            owner = np.full((camera.height, camera.width), -2, dtype=np.int64)
+            draw = ImageDraw.Draw(labels)
+            font = _font(int(min(14, max(9, round(cell_pixels * 0.16)))))
+            floor = np.fromiter(self.scene.floor_bodies, dtype=np.int64)
+            for cell in range(grid_map.num_cells):
+                self._draw_cell_label(draw, owner, font, cell)
+            alpha = np.asarray(labels)[:, :, 3]
+            seen = np.where(owner == -1, np.isin(segmentation, floor), owner == segmentation)
+            visible = (alpha > 0) & seen
+            overlay[visible] = np.asarray(labels)[visible]
+        return Image.fromarray(overlay, "RGBA")
+
+    def _draw_cell_label(self, draw: ImageDraw.ImageDraw, owner: np.ndarray,
+                         font: ImageFont.FreeTypeFont, cell: int) -> None:
+        """Write ``cell``'s id in its north-west corner, and S or D in the north-east one.
+
+        ``owner`` records, per pixel of the label's box, the body that must be seen there
+        for the label to show: -1 for any floor body, else the obstacle's body id.
+        """
+        grid_map = self.scene.grid_map
+        kind = grid_map.kind(cell)
+        x, y = self.scene.cell_center(cell)
+        obstacle = self.scene.obstacles.get(cell)
+        z = OBSTACLE_HEIGHT if obstacle is not None else _ROUTE_Z
+        inset = 0.5 - 0.08
+        west, east = self.camera.project([[x - inset, y + inset, z], [x + inset, y + inset, z]])
+        colour = _LABEL_COLOURS.get(kind.name, _LABEL_COLOURS["CORRIDOR"])
+        texts = [(west, str(cell), "la")]
+        if kind.name in ("START", "DESTINATION"):
+            texts.append((east, kind.name[0], "ra"))
+        for anchor_point, text, anchor in texts:
+            box = draw.textbbox(tuple(anchor_point), text, font=font, anchor=anchor)
+            draw.text(tuple(anchor_point), text, font=font, fill=colour, anchor=anchor)
+            left, top, right, bottom = (max(0, round(v)) for v in box)
+            owner[top:bottom + 1, left:right + 1] = -1 if obstacle is None else obstacle
+
+
+#: Colours of the cell numbers, by cell kind name (RGBA).
+_LABEL_COLOURS = {
+    "CORRIDOR": (128, 134, 146, 255),
+    "LANDMARK": (128, 134, 146, 255),
+    "CROWDED": (255, 222, 218, 255),
+    "START": (222, 232, 255, 255),
+    "DESTINATION": (222, 232, 255, 255),
+    "OBSTACLE": (150, 152, 160, 255),
+}
+
+
+def _draw_swatch(draw: ImageDraw.ImageDraw, kind: str, box: tuple[float, ...],
+                 scale: float) -> None:
+    """One legend swatch in ``box``: a tile, a star, or a stroke for the route and trail."""
+    left, top, right, bottom = box
+    outline = (150, 154, 162)
+    if kind in ("route", "trail"):
+        colour = _rgb(ROUTE) if kind == "route" else TRAIL
+        middle = (top + bottom) / 2
+        draw.line([(left, middle), (right, middle)], fill=colour, width=max(2, round(3 * scale)))
+        return
+    if kind == "landmark":
+        draw.rectangle(box, fill=_rgb(COLOURS["corridor"]), outline=outline)
+        outline = star_outline((right - left) / 2)
+        star = [((left + right) / 2 + x, (top + bottom) / 2 - y) for x, y in outline]
+        draw.polygon(star, fill=_rgb(COLOURS["landmark"]))
+        return
+    draw.rectangle(box, fill=_rgb(COLOURS[kind]), outline=outline)
