@@ -31,6 +31,7 @@ import numpy as np
 
 from explanation import ExecutedStep, Preference, narrate
 from planning import Action, GridMDP, Plan, SlipKind, Transition, nominal_route
+from sim.gif import DEFAULT_FPS, write_gif
 from sim.output import atomic_write_json, atomic_write_text
 from sim.robot import TIME_STEP, Pose, Robot
 from sim.scene import Scene, build_scene, cell_center
@@ -48,8 +49,8 @@ __all__ = [
     "trace_document",
 ]
 
-#: Simulated seconds between two GIF frames (10 frames per simulated second).
-FRAME_INTERVAL = 0.1
+#: Simulated seconds between two GIF frames; the GIF plays them in real time.
+FRAME_INTERVAL = 1.0 / DEFAULT_FPS
 #: The robot's heading at the start: north, up on the map.
 START_YAW = math.pi / 2
 #: Decimals kept for times and poses in ``trace.json``.
@@ -336,13 +337,9 @@ def execute_plan(plan: Plan, preference: Preference, out_dir: str | Path | None,
         files: dict[str, Path] = {}
         frame_count = 0
         if folder is not None and recorder is not None:
-            from sim.gif import write_gif
-
-            frame_count = write_gif(
-                folder / "run.gif",
-                _captioned_frames(simulation, plan, recorder.samples, narration, progress,
-                                  render_options),
-                frame_interval)
+            frames = list(_captioned_frames(simulation, plan, recorder.samples, narration,
+                                            progress, render_options))
+            frame_count = write_gif(folder / "run.gif", frames, fps=1.0 / frame_interval).frames
             files["run.gif"] = folder / "run.gif"
     if folder is not None:
         atomic_write_json(folder / "trace.json", trace_document(plan, seed, steps, time_step))

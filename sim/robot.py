@@ -51,17 +51,17 @@ AXLE_HEIGHT = 0.05
 #: The physics tick, in seconds: 120 Hz is stable for this robot and twice as fast as 240 Hz.
 TIME_STEP = 1.0 / 120.0
 #: Top forward speed (m/s), forward acceleration (m/s^2) and top turn rate (rad/s).
-MAX_SPEED = 0.8
-MAX_ACCELERATION = 2.0
-MAX_TURN_RATE = 3.5
-MAX_TURN_ACCELERATION = 12.0
+MAX_SPEED = 1.0
+MAX_ACCELERATION = 3.0
+MAX_TURN_RATE = 4.5
+MAX_TURN_ACCELERATION = 18.0
 #: Motor torque limit per wheel, in N m.
 WHEEL_TORQUE = 4.0
 #: Proportional gains near the goal: speed per metre of distance, turn rate per radian.
-SPEED_GAIN = 8.0
-TURN_GAIN = 10.0
+SPEED_GAIN = 10.0
+TURN_GAIN = 12.0
 #: Steering gain while driving: turn rate per radian of bearing error.
-STEER_GAIN = 5.0
+STEER_GAIN = 6.0
 #: Where a manoeuvre counts as done: the controllers aim well inside the 2 cm / 2 degree
 #: promise so that the settled pose keeps it.
 POSITION_TOLERANCE = 0.004
