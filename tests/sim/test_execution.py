@@ -145,3 +145,24 @@ def test_execute_command(tmp_path):
                             check=False)
     assert forced.returncode == 0, forced.stderr
     assert json.loads(forced.stdout)["steps"] == document["steps"]
+
+
+def test_gif_decodes_with_the_frames_and_captions_of_the_run(shortest_plan, tmp_path):
+    from PIL import Image
+
+    result = execute_plan(shortest_plan, Preference(), tmp_path, SEED, gif=True, width=240)
+    assert result.files["run.gif"] == tmp_path / "run.gif"
+    with Image.open(tmp_path / "run.gif") as gif:
+        assert gif.n_frames == result.frame_count > 50
+        assert gif.size[0] == 240
+        durations, bands = [], []
+        for index in range(gif.n_frames):
+            gif.seek(index)
+            durations.append(gif.info["duration"])
+            if index in (0, gif.n_frames - 1):
+                frame = gif.convert("RGB")
+                bands.append(frame.crop((0, frame.height - 30, frame.width, frame.height)))
+    # Real time at 5 frames per simulated second, the last frame held 2 s longer.
+    assert sum(durations) / 1000 == pytest.approx(result.simulated_time + 2.0, abs=0.25)
+    # The caption band changes with the narration: the first move, then the stop.
+    assert bands[0].tobytes() != bands[1].tobytes()
