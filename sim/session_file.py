@@ -117,9 +117,7 @@ class _Checker:
     def known_keys(self, field: str, document: dict, allowed: tuple[str, ...]) -> None:
         for key in document:
             if key not in allowed:
-                where = f"{field}.{key}" if field else key
-                raise self.fail(where, f"unknown key{suggestion(key, allowed)} (allowed: "
-                                       f"{', '.join(allowed)})")
+                raise self.fail(field, f"unknown key '{key}'{suggestion(key, allowed)}")
 
     def elements(self, field: str, document: object, grid_map: GridMap) -> dict[str, str]:
         self.expect(field, document, dict, "an object of preference elements")
@@ -143,7 +141,7 @@ def load_session_file(path: str | Path) -> SessionFile:
     source, path = str(path), Path(path)
     check = _Checker(source)
     try:
-        document = json.loads(path.read_bytes())
+        document = json.loads(path.read_bytes().decode("utf-8-sig"))
     except OSError as error:
         raise check.fail("", f"cannot read the file: {error.strerror}") from None
     except UnicodeDecodeError:
