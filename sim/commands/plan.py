@@ -1,4 +1,19 @@
-"""``navexplain plan``: the optimal plan, its nominal route and statistics."""
+"""``navexplain plan``: the optimal plan, its nominal route and statistics.
+
+Text output (``navexplain plan paper``)::
+
+    paper (5x5), shortest: from the start (cell 20) to the destination (cell 4)
+    route: 20E 21E 22N 17N 12E 13N 8E 9N 4stop
+    expected steps 10.613 (nominal route 8), expected crowded entries 1.540 (nominal route 2)
+    reaches the destination within 16 steps with probability 0.9...
+
+      map          route
+      . . . . D    . . . . D
+      ...
+
+``--json`` prints ``plan_document``: ``route`` (a list of ``{"cell", "action"}``, the
+destination last with ``stop``), ``expected_steps``, ``expected_crowded`` and more.
+"""
 
 from __future__ import annotations
 
@@ -9,6 +24,7 @@ from planning import (
     GridMDP,
     Objective,
     Plan,
+    RouteStep,
     load_map,
     nominal_route,
     reach_probability,
@@ -20,6 +36,10 @@ from sim.arguments import add_json_argument, add_map_argument, add_objective_arg
 HELP = "plan; print the nominal route and its statistics"
 
 _ARROWS = {Action.NORTH: "^", Action.SOUTH: "v", Action.EAST: ">", Action.WEST: "<"}
+#: Widest map drawn beside its route; wider ones show the route alone, up to _MAX_DRAWN.
+_MAX_SIDE_BY_SIDE, _MAX_DRAWN = 40, 80
+_LEGEND = ("legend: . corridor  x crowded  # obstacle  S start  D destination  L landmark  "
+           "^ v > < the route")
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
@@ -30,24 +50,33 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
 
 
 def plan_document(plan: Plan) -> dict:
-    """The JSON form of a plan: route, expected steps and crowded entries, and more."""
+    """The JSON form of a plan: route, expected steps and crowded entries, and more.
+
+    Keys: ``map``, ``objective``, ``crowd_weight``, ``start``, ``destination``, ``route``
+    (``[{"cell": int, "action": str}]``, ending with the destination and ``stop``),
+    ``expected_steps``, ``expected_crowded``, ``expected_cost`` (the objective's value at
+    the start), ``nominal_steps``, ``nominal_crowded`` and ``reach_probability`` (of
+    arriving within twice the nominal route's number of steps).
+    """
     mdp = plan.mdp
     route = nominal_route(mdp, plan.policy)
     statistics = route_statistics(mdp, plan.policy)
+    within = 2 * statistics.nominal_steps
     return {
         "map": mdp.grid_map.name,
         "objective": plan.objective.value,
         "crowd_weight": plan.crowd_weight,
+        "start": mdp.start,
+        "destination": mdp.destination,
         "route": [{"cell": step.cell, "action": step.action.word} for step in route],
         "expected_steps": statistics.expected_steps,
         "expected_crowded": statistics.expected_crowded,
         "expected_cost": float(plan.values[mdp.start]),
         "nominal_steps": statistics.nominal_steps,
         "nominal_crowded": statistics.nominal_crowded,
-        # How likely the robot arrives within twice the nominal route's length.
         "reach_probability": {
-            "within_steps": 2 * statistics.nominal_steps,
-            "probability": reach_probability(mdp, plan.policy, 2 * statistics.nominal_steps),
+            "within_steps": within,
+            "probability": reach_probability(mdp, plan.policy, within),
         },
     }
 
@@ -58,16 +87,55 @@ def route_text(route: list[dict]) -> str:
     return " ".join(f"{step['cell']}{word}" for step, word in zip(route, words, strict=True))
 
 
-def draw_route(plan: Plan) -> str:
-    """The map with the nominal route drawn as arrows (^ v > <), one row per line."""
+def draw_route(plan: Plan, route: tuple[RouteStep, ...] | None = None) -> str:
+    """The map and, beside it, the nominal route drawn as arrows (^ v > <).
+
+    Maps wider than 40 cells show the route alone; wider than 80, a note instead.
+    """
     grid_map = plan.mdp.grid_map
+    if grid_map.num_cols > _MAX_DRAWN:
+        return f"  (the map is {grid_map.num_cols} cells wide: too wide to draw)"
     symbols = [[grid_map.kind(grid_map.cell(r, c)).symbol for c in range(grid_map.num_cols)]
                for r in range(grid_map.num_rows)]
-    for step in nominal_route(plan.mdp, plan.policy):
+    drawn = [row.copy() for row in symbols]
+    for step in route or nominal_route(plan.mdp, plan.policy):
         if step.action in _ARROWS and step.cell != grid_map.start:
             row, col = grid_map.row_col(step.cell)
-            symbols[row][col] = _ARROWS[step.action]
-    return "\n".join("  " + " ".join(row) for row in symbols)
+            drawn[row][col] = _ARROWS[step.action]
+    if grid_map.num_cols > _MAX_SIDE_BY_SIDE:
+        return "\n".join("  " + " ".join(row) for row in drawn)
+    width = 2 * grid_map.num_cols - 1
+    lines = [f"  {'map':<{width}}    route"]
+    lines += [f"  {' '.join(plain)}    {' '.join(route_row)}"
+              for plain, route_row in zip(symbols, drawn, strict=True)]
+    return "\n".join([*lines, _LEGEND])
+
+
+def _place(plan: Plan, cell: int) -> str:
+    place = plan.mdp.grid_map.place_name(cell)
+    return f"{place} (cell {cell})" if place else f"cell {cell}"
+
+
+def plan_text(plan: Plan, document: dict) -> str:
+    """The text form of ``plan_document(plan)``: a header, the route, its statistics, a map."""
+    grid_map = plan.mdp.grid_map
+    objective = plan.objective.value
+    if plan.crowd_weight != plan.objective.default_crowd_weight or (
+            plan.objective is Objective.BALANCED):
+        objective += f" (crowd weight {plan.crowd_weight:g})"
+    reach = document["reach_probability"]
+    return "\n".join([
+        f"{grid_map.name} ({grid_map.num_rows}x{grid_map.num_cols}), {objective}: from "
+        f"{_place(plan, document['start'])} to {_place(plan, document['destination'])}",
+        f"route: {route_text(document['route'])}",
+        f"expected steps {document['expected_steps']:.3f} (nominal route "
+        f"{document['nominal_steps']}), expected crowded entries "
+        f"{document['expected_crowded']:.3f} (nominal route {document['nominal_crowded']})",
+        f"reaches the destination within {reach['within_steps']} steps with probability "
+        f"{reach['probability']:.3f}",
+        "",
+        draw_route(plan),
+    ])
 
 
 def run(args: argparse.Namespace) -> int:
@@ -75,17 +143,5 @@ def run(args: argparse.Namespace) -> int:
     grid_map = load_map(args.map)
     plan = solve(GridMDP(grid_map), Objective.parse(args.objective))
     document = plan_document(plan)
-    text = "\n".join([
-        f"map {grid_map.name} ({grid_map.num_rows}x{grid_map.num_cols}), objective "
-        f"{plan.objective.value}",
-        f"route: {route_text(document['route'])}",
-        f"expected steps {document['expected_steps']:.3f}, expected crowded entries "
-        f"{document['expected_crowded']:.3f} (nominal route: {document['nominal_steps']} "
-        f"steps, {document['nominal_crowded']} crowded); reaches the destination within "
-        f"{document['reach_probability']['within_steps']} steps with probability "
-        f"{document['reach_probability']['probability']:.3f}",
-        "",
-        draw_route(plan) if grid_map.num_cols <= 60 else "  (map too wide to draw)",
-    ])
-    print_result(args, document, text)
+    print_result(args, document, plan_text(plan, document))
     return 0
