@@ -80,11 +80,19 @@ class State(enum.Enum):
 
 @dataclass(frozen=True)
 class Message:
-    """One line of the dialogue: who said it, what, and in which state."""
+    """One message of the dialogue.
+
+    Attributes:
+        role: who said it.
+        text: what was said.
+        state: the session's state when it was said.
+        plan: for the message announcing a plan, its index in ``Session.plans``.
+    """
 
     role: Role
     text: str
     state: State
+    plan: int | None = None
 
 
 @dataclass(frozen=True)
@@ -345,7 +353,8 @@ class Session:
     def _adopt(self, plan: Plan) -> None:
         self._plans.append(plan)
         route = " -> ".join(str(cell) for cell in route_cells(plan))
-        self._say(f"I planned {plan.objective.phrase}: {route} ({route_summary(plan)}).")
+        self._say(f"I planned {plan.objective.phrase}: {route} ({route_summary(plan)}).",
+                  plan=len(self._plans) - 1)
 
     def _explain(self) -> None:
         """Say the explanation of the plan in force (or why it is empty); ask for questions."""
@@ -442,8 +451,8 @@ class Session:
                 clashes: tuple[PlanConflict, ...]) -> None:
         self._updates.append(UpdateRecord(conflict, confirmed, clashes, len(self._plans) - 1))
 
-    def _say(self, text: str) -> None:
-        message = Message(Role.SYSTEM, text, self._state)
+    def _say(self, text: str, plan: int | None = None) -> None:
+        message = Message(Role.SYSTEM, text, self._state, plan)
         self._messages.append(message)
         self._turn.append(message)
 

@@ -15,14 +15,16 @@ from __future__ import annotations
 import argparse
 import contextlib
 import datetime
+import shutil
 import sys
+import textwrap
 from collections.abc import Callable, Iterator
 from pathlib import Path
 from typing import TextIO
 
 from explanation.session import Session, Turn
 from planning import SlipKind
-from sim.commands.plan import plan_document
+from sim.commands.plan import draw_route, plan_document
 from sim.output import atomic_write_json, prepare_output_folder
 
 __all__ = ["EndOfInput", "add_run_arguments", "default_output_folder", "finish_run",
@@ -97,10 +99,28 @@ def read_replies(stream: TextIO, echo: TextIO | None) -> Iterator[str]:
         yield reply
 
 
-def print_turn(turn: Turn, out: TextIO) -> None:
-    """Print a turn's system messages, a blank line between them."""
+def _wrap(text: str, width: int | None) -> str:
+    """Each line of ``text`` wrapped to ``width``, continuing at its own indentation."""
+    if width is None:
+        return text
+    lines = []
+    for line in text.splitlines():
+        indent = " " * (len(line) - len(line.lstrip()) + (5 if line.lstrip()[:3].rstrip(".")
+                                                          .isdigit() else 0))
+        lines += textwrap.wrap(line, width, subsequent_indent=indent) or [""]
+    return "\n".join(lines)
+
+
+def print_turn(session: Session, turn: Turn, out: TextIO) -> None:
+    """Print a turn's system messages, a blank line between them, each new plan drawn.
+
+    On a terminal the lines are wrapped to its width.
+    """
+    width = shutil.get_terminal_size().columns - 1 if out.isatty() else None
     for message in turn.messages:
-        out.write(f"{message.text}\n\n")
+        out.write(_wrap(message.text, width) + "\n\n")
+        if message.plan is not None:
+            out.write(f"{draw_route(session.plans[message.plan])}\n\n")
     out.flush()
 
 
@@ -110,9 +130,9 @@ def talk(session: Session, replies: Iterator[str], out: TextIO) -> None:
     Raises:
         EndOfInput: when ``replies`` end first.
     """
-    print_turn(session.start(), out)
+    print_turn(session, session.start(), out)
     while not session.is_finalized:
-        print_turn(session.reply(next(replies)), out)
+        print_turn(session, session.reply(next(replies)), out)
 
 
 def transcript_document(session: Session, command: str, seed: int,
@@ -128,7 +148,9 @@ def transcript_document(session: Session, command: str, seed: int,
         "preference": session.preference.to_dict(),
         "plan": plan_document(session.plan),
         "messages": [{"role": message.role.value, "state": message.state.value,
-                      "text": message.text} for message in session.messages],
+                      "text": message.text,
+                      **({} if message.plan is None else {"plan": message.plan})}
+                     for message in session.messages],
         "updates": [{
             "from": record.conflict.current.to_dict(),
             "to": record.conflict.updated.to_dict(),
@@ -163,6 +185,7 @@ def finish_run(session: Session, folder: Path, args: argparse.Namespace, command
     atomic_write_json(folder / "transcript.json",
                       transcript_document(session, command, seed, source))
     files = [folder / "transcript.json"]
+    out.flush()  # PyBullet writes to the same file descriptor when it loads
     if not args.no_execute:
         from sim.execution import execute_plan  # PyBullet loads only when executing
 

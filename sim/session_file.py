@@ -231,7 +231,7 @@ def play(session_file: SessionFile, out: TextIO) -> Session:
     """
     check = _Checker(session_file.source)
     session = Session(session_file.grid_map, session_file.preference)
-    print_turn(session.start(), out)
+    print_turn(session, session.start(), out)
     for index, step in enumerate(session_file.steps):
         field = f"steps[{index}]"
         if session.is_finalized:
@@ -244,7 +244,7 @@ def play(session_file: SessionFile, out: TextIO) -> Session:
         for reply in _replies(step, session.state):
             out.write(f"> {reply}\n")
             turn = session.reply(reply)
-            print_turn(turn, out)
+            print_turn(session, turn, out)
             if turn.rejected:
                 raise check.fail(f"{field}.{step.kind.value}", turn.rejected)
     if not session.is_finalized:
