@@ -30,10 +30,11 @@ from pathlib import Path
 import numpy as np
 
 from explanation import ExecutedStep, Preference, narrate
+from explanation.corpus import blocker
 from planning import Action, GridMDP, Plan, SlipKind, Transition, nominal_route
 from sim.gif import DEFAULT_FPS, write_gif
 from sim.output import atomic_write_json, atomic_write_text
-from sim.robot import TIME_STEP, Pose, Robot
+from sim.robot import TIME_STEP, Pose, Robot, import_pybullet
 from sim.scene import Scene, build_scene, cell_center
 from sim.slip import StepOutcome, draw_transition, realise, realised_slip
 
@@ -160,8 +161,7 @@ class Simulation:
     """
 
     def __init__(self, mdp: GridMDP, time_step: float = TIME_STEP, cell: int | None = None):
-        import pybullet
-
+        pybullet = import_pybullet()
         self.mdp = mdp
         self.client = pybullet.connect(pybullet.DIRECT)
         try:
@@ -182,9 +182,7 @@ class Simulation:
     def close(self) -> None:
         """Disconnect the client (idempotent)."""
         if self.client is not None:
-            import pybullet
-
-            pybullet.disconnect(self.client)
+            import_pybullet().disconnect(self.client)
             self.client = None
 
     def cell(self) -> int | None:
@@ -242,7 +240,10 @@ def describe_step(mdp: GridMDP, step: TraceStep) -> str:
         return f"{line} (arrived at {mdp.grid_map.place_name(step.cell) or 'the destination'})"
     line += f" -> grid {step.outcome.cell}"
     if step.outcome.bump:
-        return f"{line} (slip {step.outcome.slip.value}: bumped into a wall and came back)"
+        what = blocker(mdp.grid_map, step.cell, step.outcome.slip.direction(step.action))
+        slipped = ("" if step.outcome.slip is SlipKind.INTENDED
+                   else f"slipped {step.outcome.slip.value}, ")
+        return f"{line} ({slipped}bumped into {what} and came back)"
     if step.outcome.slip is SlipKind.STAY:
         return f"{line} (the wheels spun: stayed put)"
     if step.outcome.slip is not SlipKind.INTENDED:

@@ -24,6 +24,8 @@ The pose is the base link's frame (its centre of mass, see ``assets/robot/diffbo
 from __future__ import annotations
 
 import math
+import os
+import sys
 from collections.abc import Callable, Sequence
 from typing import NamedTuple
 
@@ -40,6 +42,7 @@ __all__ = [
     "ControlError",
     "Pose",
     "Robot",
+    "import_pybullet",
     "wrap_angle",
 ]
 
@@ -90,6 +93,21 @@ class Pose(NamedTuple):
     yaw: float
 
 
+def import_pybullet():
+    """Import PyBullet, keeping its build-time banner off standard error (fd 2)."""
+    if "pybullet" in sys.modules:
+        return sys.modules["pybullet"]
+    saved = os.dup(2)
+    try:
+        with open(os.devnull, "w") as devnull:
+            os.dup2(devnull.fileno(), 2)
+            import pybullet
+    finally:
+        os.dup2(saved, 2)
+        os.close(saved)
+    return pybullet
+
+
 def wrap_angle(angle: float) -> float:
     """``angle`` wrapped into ``[-pi, pi)``."""
     return (angle + math.pi) % (2.0 * math.pi) - math.pi
@@ -134,8 +152,7 @@ class Robot:
     def __init__(self, client: int, x: float, y: float, yaw: float,
                  time_step: float = TIME_STEP,
                  on_tick: Callable[[Robot], None] | None = None):
-        import pybullet
-
+        pybullet = import_pybullet()
         self._p = pybullet
         self.client = client
         self.time_step = time_step

@@ -20,6 +20,7 @@ from sim.arguments import (
     add_preference_arguments,
     print_result,
 )
+from sim.commands.chat import preset_from_flags
 
 HELP = "plan and execute in PyBullet, no dialogue: trace.json, narration.txt, run.gif"
 
@@ -63,8 +64,7 @@ def run(args: argparse.Namespace) -> int:
     if args.max_steps is not None and args.max_steps < 1:
         raise PreferenceError(f"--max-steps: expected a positive integer, got {args.max_steps}")
     grid_map = load_map(args.map)
-    preference = Preference.parse(args.objective, args.locality, args.specificity, args.corpus,
-                                  grid_map=grid_map)
+    preference = Preference.parse(grid_map=grid_map, **preset_from_flags(args, grid_map))
     plan = solve(GridMDP(grid_map), preference.objective)
     with output_folder(args, "execute") as folder:
         result = execute_plan(plan, preference, folder, args.seed, gif=not args.no_gif,

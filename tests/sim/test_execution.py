@@ -136,7 +136,11 @@ def test_execute_command(tmp_path):
     assert document["reached_destination"] is True
     assert document["steps_taken"] == 12 and document["slips"] == 3 and document["bumps"] == 2
     assert sorted(document["files"]) == ["narration.txt", "trace.json"]
-    assert "step 8: grid 13 north -> grid 13 (the wheels spun: stayed put)" in completed.stderr
+    progress = completed.stderr.splitlines()
+    assert len(progress) == 12 and all(line.startswith("step ") for line in progress)
+    assert progress[1] == ("step 2: grid 21 east -> grid 21 (slipped left, bumped into an "
+                           "obstacle and came back)")
+    assert progress[7] == "step 8: grid 13 north -> grid 13 (the wheels spun: stayed put)"
     again = subprocess.run(command, capture_output=True, text=True, timeout=120, check=False)
     assert again.returncode == 2
     assert "already holds trace.json, narration.txt; choose another folder or pass --force" in (
