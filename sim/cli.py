@@ -19,7 +19,8 @@ from planning.errors import NavexplainError
 __all__ = ["COMMANDS", "build_parser", "main"]
 
 #: The commands, in the order ``--help`` lists them.
-COMMANDS = ("plan", "explain", "ask", "chat", "run", "demo")  # to come: execute calibrate bench
+#: (to come: bench)
+COMMANDS = ("plan", "explain", "ask", "chat", "run", "demo", "execute", "calibrate")
 
 EXIT_OK, EXIT_FAILURE, EXIT_BAD_INPUT = 0, 1, 2
 
