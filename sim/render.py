@@ -64,8 +64,9 @@ ROUTE = (0.46, 0.22, 0.86, 1.0)
 TRAIL = (0, 150, 136)
 #: Route geometry: line width, arrowhead size (metres) and height above the floor.
 _ROUTE_WIDTH, _ARROW_SIZE, _ROUTE_Z = 0.07, 0.24, 0.006
-#: Smallest cell, in pixels, that gets its id written on it.
+#: Smallest cell, in pixels, that gets its id written on it, and an arrowhead on the route.
 _MIN_LABELLED_CELL = 30
+_MIN_ARROW_CELL = 20
 #: Light from above and a little south-east: tops are lit almost fully (ambient + diffuse
 #: close to 1, so the tile colours show as given), walls facing the camera a little less.
 _LIGHT = {"lightDirection": [0.25, -0.5, 1.0], "lightAmbientCoeff": 0.62,
@@ -191,14 +192,22 @@ def frame_camera(scene: Scene, width: int, tilt_degrees: float = TILT_DEGREES,
                   tuple((fit @ projection).T.ravel()))
 
 
+def _cell_pixels(camera: Camera) -> float:
+    """The width in pixels of a cell at the map's south edge (the nearest, largest row)."""
+    corner = camera.project([[0, 0, 0], [CELL_SIZE, 0, 0]])
+    return float(abs(corner[1, 0] - corner[0, 0]))
+
+
 # -- the planned route as scene geometry ----------------------------------------------------
-def route_mesh(scene: Scene, route_cells: Sequence[int]) -> tuple[np.ndarray, np.ndarray]:
+def route_mesh(scene: Scene, route_cells: Sequence[int], width: float = _ROUTE_WIDTH,
+               arrow_size: float = _ARROW_SIZE) -> tuple[np.ndarray, np.ndarray]:
     """A flat polyline through the route's cell centres, with an arrowhead on every step.
 
-    Each step from cell ``a`` to cell ``b`` is a quad of width ``_ROUTE_WIDTH`` extended by
-    half its width at both ends (so corners close), plus a triangle at its midpoint
-    pointing from ``a`` to ``b``. Repeated cells are skipped. Returns
-    ``(vertices, triangles)`` for ``sim.scene.add_floor_mesh``.
+    Each step from cell ``a`` to cell ``b`` is a quad ``width`` metres wide, extended by
+    half its width at both ends (so corners close), plus a triangle of ``arrow_size``
+    metres at its midpoint pointing from ``a`` to ``b`` (none when ``arrow_size`` is 0).
+    Repeated cells are skipped. Returns ``(vertices, triangles)`` for
+    ``sim.scene.add_floor_mesh``.
     """
     centres = np.array([scene.cell_center(cell) for cell in route_cells], dtype=float)
     if len(centres):
@@ -209,11 +218,13 @@ def route_mesh(scene: Scene, route_cells: Sequence[int]) -> tuple[np.ndarray, np
     for start, end in itertools.pairwise(centres):
         along = (end - start) / np.linalg.norm(end - start)
         across = np.array([-along[1], along[0]])  # along rotated +90 degrees
-        half = _ROUTE_WIDTH / 2
+        half = width / 2
         first, last = start - along * half, end + along * half
         polygons.append([first - across * half, last - across * half,
                          last + across * half, first + across * half])
-        middle, size = (start + end) / 2, _ARROW_SIZE
+        if arrow_size <= 0:
+            continue
+        middle, size = (start + end) / 2, arrow_size
         polygons.append([middle - along * 0.4 * size - across * 0.5 * size,
                          middle + along * 0.6 * size,
                          middle - along * 0.4 * size + across * 0.5 * size])
@@ -262,8 +273,13 @@ class Renderer:
         self._pybullet = pybullet
         self.scene = scene
         self.camera = frame_camera(scene, width)
-        self.route_bodies = add_floor_mesh(scene.client, route_mesh(scene, route_cells),
-                                           ROUTE, _ROUTE_Z)
+        # Widths in metres that stay visible (about 3 pixels) when a big map makes cells small.
+        self._cell_pixels = _cell_pixels(self.camera)
+        route_width = max(_ROUTE_WIDTH, 3.0 / self._cell_pixels)
+        arrow_size = _ARROW_SIZE if self._cell_pixels >= _MIN_ARROW_CELL else 0.0
+        self.route_bodies = add_floor_mesh(
+            scene.client, route_mesh(scene, route_cells, route_width, arrow_size), ROUTE,
+            _ROUTE_Z)
         self.title = title if title is not None else f"{scene.grid_map.name or 'grid'} map"
         scale = width / 480
         self._header_font = _font(round(15 * scale))
@@ -437,8 +453,7 @@ class Renderer:
         _, segmentation = self.render_view(segmentation=True)
         overlay = np.zeros((camera.height, camera.width, 4), dtype=np.uint8)
         overlay[segmentation < 0] = (*PAGE, 255)
-        corner = camera.project([[0, 0, 0], [CELL_SIZE, 0, 0]])
-        cell_pixels = float(np.abs(corner[1, 0] - corner[0, 0]))
+        cell_pixels = self._cell_pixels
         if cell_pixels >= _MIN_LABELLED_CELL:
             labels = Image.new("RGBA", (camera.width, camera.height), (0, 0, 0, 0))
             owner = np.full((camera.height, camera.width), -2, dtype=np.int64)

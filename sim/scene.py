@@ -40,6 +40,8 @@ __all__ = [
     "FLOOR_LATERAL_FRICTION",
     "FLOOR_ROLLING_FRICTION",
     "FLOOR_SPINNING_FRICTION",
+    "GRID_LINE_PER_CELL",
+    "GRID_LINE_WIDTH",
     "OBSTACLE_HEIGHT",
     "OBSTACLE_LATERAL_FRICTION",
     "WALL_HEIGHT",
@@ -69,8 +71,11 @@ WALL_HEIGHT = 0.3
 WALL_THICKNESS = 0.1
 #: Fraction of a cell a tile covers (the renderer draws the grid lines, so tiles touch).
 TILE_FRACTION = 1.0
-#: Width of the grid lines drawn between cells, in metres.
+#: Width of the grid lines drawn between cells, in metres: at least this, and at least
+#: ``GRID_LINE_PER_CELL`` per cell of the map's longer side, so that a line stays about one
+#: pixel wide in a 480-pixel view of a big map (a thinner one breaks up into dashes).
 GRID_LINE_WIDTH = 0.025
+GRID_LINE_PER_CELL = 0.0025
 #: Heights above the floor of the visual-only layers: tiles, grid lines, landmark stars.
 _TILE_Z = 0.002
 _GRID_Z = 0.004
@@ -285,7 +290,8 @@ def _grid_mesh(grid_map: GridMap) -> tuple[np.ndarray, np.ndarray]:
     One quad per edge rather than per line: the CPU renderer scans each triangle's
     bounding box, which for a long line slanted by the perspective would be large.
     """
-    rows, cols, half = grid_map.num_rows, grid_map.num_cols, GRID_LINE_WIDTH / 2
+    rows, cols = grid_map.num_rows, grid_map.num_cols
+    half = max(GRID_LINE_WIDTH, GRID_LINE_PER_CELL * max(rows, cols)) / 2
     # (x0, y0, x1, y1) of each edge: vertical edges then horizontal ones.
     xs, ys = np.meshgrid(np.arange(cols + 1), np.arange(rows), indexing="ij")
     vertical = np.stack([xs - half, ys, xs + half, ys + 1], axis=-1).reshape(-1, 4)
