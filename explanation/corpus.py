@@ -24,7 +24,7 @@ from collections import deque
 from typing import NamedTuple
 
 from explanation.preference import Corpus
-from planning import Action, CellKind, GridMap, Plan, RouteStep, nominal_route
+from planning import Action, CellKind, GridMap, Plan, RouteStep, SlipKind, nominal_route
 
 __all__ = [
     "RouteContext",
@@ -34,6 +34,7 @@ __all__ = [
     "blocker",
     "find_corpus",
     "gerund",
+    "heading_after",
     "place_preposition",
     "route_context",
     "third_person",
@@ -82,6 +83,18 @@ def third_person(phrase: str) -> str:
     """"move east" -> "moves east" (the form sentences use)."""
     verb, _, rest = phrase.partition(" ")
     return f"{_THIRD_PERSON.get(verb, verb)} {rest}".strip()
+
+
+def heading_after(action: Action, slip: SlipKind) -> Action:
+    """The direction the robot faces after trying ``action`` and ending as ``slip``.
+
+    It turns to face the intended move first; a sideways slip is a wrong turn, so it then
+    faces the slip's direction; slipping backwards (driven in reverse) or in place leaves it
+    facing the intended direction.
+    """
+    if slip in (SlipKind.LEFT, SlipKind.RIGHT):
+        return slip.direction(action)
+    return action
 
 
 class RouteContext:

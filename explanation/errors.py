@@ -19,16 +19,19 @@ class QuestionError(NavexplainError):
 
 
 def suggestion(word: str, allowed: Iterable[str]) -> str:
-    """A "; did you mean 'x'?" hint for ``word`` among ``allowed``, or a list of them.
+    """A "; did you mean 'x'? (one of: ...)" hint for ``word`` among ``allowed``.
 
     Example:
-        >>> suggestion("highway", ["highways", "alleyways"])
-        "; did you mean 'highways'?"
+        >>> suggestion("critcal", ["all", "critical"])
+        "; did you mean 'critical'? (one of: all, critical)"
+        >>> suggestion("zzz", ["all", "critical"])
+        '; expected one of: all, critical'
     """
     allowed = list(allowed)
-    close = difflib.get_close_matches(word, allowed, n=1, cutoff=0.6)
-    if close:
-        return f"; did you mean '{close[0]}'?"
     if not allowed:
         return ""
-    return "; expected one of: " + ", ".join(allowed)
+    listed = ", ".join(allowed)
+    close = difflib.get_close_matches(word, allowed, n=1, cutoff=0.6)
+    if close:
+        return f"; did you mean '{close[0]}'? (one of: {listed})"
+    return f"; expected one of: {listed}"

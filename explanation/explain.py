@@ -20,7 +20,7 @@ from typing import NamedTuple
 
 import numpy as np
 
-from explanation.corpus import RouteContext, find_corpus, route_context
+from explanation.corpus import RouteContext, find_corpus, heading_after, route_context
 from explanation.errors import PreferenceError
 from explanation.preference import LocalityKind, Preference, Specificity, resolve_place
 from planning import Action, GridMap, Plan
@@ -103,7 +103,7 @@ def walk(plan: Plan, coverage: Coverage = Coverage.NOMINAL) -> tuple[WalkStep, .
     The nominal route comes first, in order; with ``Coverage.CONTINGENCY`` the walk then
     goes on breadth-first through every state the robot can slip into under the policy
     (successors in the order intended, stay, left, right, back). The heading on arriving is
-    the direction of the move that got the robot there.
+    the direction the robot faces after the move that got it there (``heading_after``).
     """
     context = route_context(plan)
     steps = [WalkStep(step.cell, context.route_heading(step.cell), False)
@@ -120,7 +120,7 @@ def walk(plan: Plan, coverage: Coverage = Coverage.NOMINAL) -> tuple[WalkStep, .
                 if next_cell not in visited:
                     visited.add(next_cell)
                     queue.append(next_cell)
-                    steps.append(WalkStep(next_cell, slip.direction(action), True))
+                    steps.append(WalkStep(next_cell, heading_after(action, slip), True))
     return tuple(steps)
 
 

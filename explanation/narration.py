@@ -13,9 +13,9 @@ the preference's locality and specificity select (``find_states``); None for the
 * a move, or a slip, into an obstacle or the map's edge: "... but bumped into an obstacle
   and stayed in grid 13." / "... but bumped into the wall and stayed in grid 13.".
 
-The egocentric corpus tracks the robot's real heading: after each step the robot faces
-the direction it actually tried to move in (a slip turns it; staying put leaves it facing
-the intended direction).
+The egocentric corpus tracks the robot's real heading (``heading_after``): it turns to
+face each intended move; a sideways slip is a wrong turn that leaves it facing the slip's
+direction; slipping backwards or in place leaves it facing the intended direction.
 """
 
 from __future__ import annotations
@@ -28,6 +28,7 @@ from explanation.corpus import (
     base_form,
     blocker,
     find_corpus,
+    heading_after,
     place_preposition,
     route_context,
 )
@@ -135,5 +136,5 @@ def narrate(steps: Sequence[ExecutedStep], plan: Plan,
         told = step.cell in selected
         sentences.append(_sentence(context, step, preference.corpus, heading) if told else None)
         if step.action is not Action.STOP:
-            heading = step.slip.direction(step.action) or step.action
+            heading = heading_after(step.action, step.slip)
     return tuple(sentences)

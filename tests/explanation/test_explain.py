@@ -1,0 +1,201 @@
+import re
+
+import pytest
+
+from explanation import (
+    Corpus,
+    Coverage,
+    Preference,
+    PreferenceError,
+    Specificity,
+    basic_explanation,
+    explain,
+    find_states,
+)
+from planning import GridMDP, Objective, bundled_map_names, load_map, nominal_route, solve
+
+PAPER_SEGMENT = [
+    "The robot moves east in grid 12.",
+    "The robot moves north in grid 13.",
+    "The robot moves east in grid 8.",
+    "The robot moves north in grid 9.",
+    "The robot stops in grid 4.",
+]
+PAPER_CRITICAL = [
+    "The robot moves along the corridor in the start.",
+    "The robot moves along the corridor in the landmark.",
+    "The robot stops in the destination.",
+]
+
+
+def test_paper_first_example(shortest_plan, paper_map):
+    preference = Preference.parse("shortest", "segment:landmark-destination", "all", "concrete",
+                                  grid_map=paper_map)
+    assert explain(shortest_plan, preference).texts() == PAPER_SEGMENT
+
+
+def test_paper_second_example(safest_plan, paper_map):
+    preference = Preference.parse("safest", "global", "critical", "landmark", grid_map=paper_map)
+    assert explain(safest_plan, preference).texts() == PAPER_CRITICAL
+
+
+def test_sentences_are_data_worded_by_every_corpus(shortest_plan):
+    segment = "segment:landmark-destination"
+    by_corpus = {corpus: explain(shortest_plan, Preference.parse(locality=segment,
+                                                                 corpus=corpus.value))
+                 for corpus in Corpus}
+    states = {tuple(s.state for s in e.sentences) for e in by_corpus.values()}
+    assert states == {(12, 13, 8, 9, 4)}
+    assert by_corpus[Corpus.EGOCENTRIC].texts() == [
+        "The robot turns right in grid 12.",
+        "The robot turns left in grid 13.",
+        "The robot turns right in grid 8.",
+        "The robot turns left in grid 9.",
+        "The robot stops in grid 4.",
+    ]
+    assert by_corpus[Corpus.LANDMARK].texts() == [
+        "The robot moves into the crowded passage in the landmark.",
+        "The robot leaves the crowded passage on the way from the landmark to the destination.",
+        "The robot moves along the corridor on the way from the landmark to the destination.",
+        "The robot moves to the destination from the corridor.",
+        "The robot stops in the destination.",
+    ]
+    first = by_corpus[Corpus.LANDMARK].sentences[0]
+    assert (first.state, first.action.word, first.heading.word, first.off_route) == (
+        12, "east", "north", False)
+
+
+def test_egocentric_sets_off_from_the_start(shortest_plan):
+    texts = explain(shortest_plan, Preference(corpus=Corpus.EGOCENTRIC)).texts()
+    assert texts[:3] == ["The robot sets off east from grid 20.",
+                         "The robot goes straight in grid 21.",
+                         "The robot turns left in grid 22."]
+
+
+_CASES = [(name, objective, corpus) for name in bundled_map_names() for objective in Objective
+          for corpus in Corpus]
+_DOUBLED = re.compile(r"\b(\w+) \1\b", re.IGNORECASE)
+_SENTENCE = re.compile(r"^The robot [a-z' -]+ (in|at|from|on the way from|near) [a-z0-9' -]+\.$")
+
+
+@pytest.fixture(scope="module")
+def plans():
+    cache = {}
+
+    def plan(name, objective):
+        if (name, objective) not in cache:
+            cache[name, objective] = solve(GridMDP(load_map(name)), objective)
+        return cache[name, objective]
+    return plan
+
+
+@pytest.mark.parametrize(("name", "objective", "corpus"), _CASES,
+                         ids=[f"{n}-{o.value}-{c.value}" for n, o, c in _CASES])
+def test_every_route_state_in_order_in_good_form(plans, name, objective, corpus):
+    plan = plans(name, objective)
+    explanation = explain(plan, Preference(objective, corpus=corpus))
+    route = nominal_route(plan.mdp, plan.policy)
+    assert [s.state for s in explanation.sentences] == [step.cell for step in route]
+    assert [s.action for s in explanation.sentences] == [step.action for step in route]
+    texts = explanation.texts()
+    assert texts[-1].startswith("The robot stops ")
+    for text in texts:
+        assert "None" not in text
+        assert not _DOUBLED.search(text), text
+        assert _SENTENCE.match(text), text
+
+
+@pytest.mark.parametrize("name", bundled_map_names())
+def test_contingency_explains_every_reachable_state_once(plans, name):
+    plan = plans(name, Objective.SHORTEST)
+    explanation = explain(plan, Preference(), Coverage.CONTINGENCY)
+    states = [s.state for s in explanation.sentences]
+    assert len(states) == len(set(states))
+    route = [step.cell for step in nominal_route(plan.mdp, plan.policy)]
+    assert states[:len(route)] == route
+    # closed under the policy's transitions: every successor of an explained state is explained
+    for state in states:
+        action = plan.action(state)
+        assert set(plan.mdp.successor_distribution(state, action)) <= set(states)
+    for sentence in explanation.sentences[len(route):]:
+        assert sentence.off_route and sentence.text.startswith("(off route) The robot ")
+
+
+def test_contingency_off_route_sentence(shortest_plan):
+    texts = explain(shortest_plan, Preference(), Coverage.CONTINGENCY).texts()
+    assert texts[9] == "(off route) The robot moves south in grid 15."
+    landmark = explain(shortest_plan, Preference(corpus=Corpus.LANDMARK),
+                       Coverage.CONTINGENCY).texts()
+    assert "(off route) The robot moves into the crowded passage near the landmark." in landmark
+
+
+@pytest.mark.parametrize(("locality", "specificity", "states"), [
+    ("global", "all", [20, 21, 22, 17, 12, 13, 8, 9, 4]),
+    ("global", "critical", [20, 12, 4]),
+    ("segment:start-landmark", "all", [20, 21, 22, 17, 12]),
+    ("segment:22-13", "all", [22, 17, 12, 13]),
+    ("segment:landmark-landmark", "all", [12]),
+    ("segment:22-13", "critical", [12]),
+    ("position:13", "all", [13]),
+    ("position:the landmark", "all", [12]),
+    ("position:13", "critical", []),
+    ("position:15", "all", []),  # off the nominal route
+])
+def test_localities_and_specificities(shortest_plan, locality, specificity, states):
+    preference = Preference.parse(locality=locality, specificity=specificity)
+    explanation = explain(shortest_plan, preference)
+    assert [s.state for s in explanation.sentences] == states
+    assert explanation.is_empty is (not states)
+
+
+def test_regions():
+    office = load_map("office")
+    plan = solve(GridMDP(office), Objective.SAFEST)
+    preference = Preference.parse("safest", "region:highways", grid_map=office)
+    states = [s.state for s in explain(plan, preference).sentences]
+    route = [step.cell for step in nominal_route(plan.mdp, plan.policy)]
+    assert states == [cell for cell in route if cell in office.regions["highways"]]
+    assert states[:3] == [76, 77, 78]
+    atrium = Preference.parse("safest", "region:atrium", grid_map=office)
+    assert explain(plan, atrium).is_empty  # the safe route never enters the atrium
+
+
+def test_find_states_is_the_paper_findstates(shortest_plan):
+    critical = Preference(specificity=Specificity.CRITICAL)
+    assert find_states(shortest_plan, critical) == {20, 12, 4}
+    assert find_states(shortest_plan, Preference(), [20, 15]) == {20, 15}
+
+
+def test_segment_not_on_route_suggests_existing_segments(safest_plan):
+    with pytest.raises(PreferenceError, match=(
+            r"^segment:13-destination: cell 13 is not on the safest route; segments that "
+            r"exist: segment:start-landmark, segment:start-destination, "
+            r"segment:landmark-destination \(or any two cells of the route in order: "
+            r"20 21 22 17 12 11 6 1 2 3 4\)$")):
+        explain(safest_plan, Preference.parse("safest", "segment:13-destination"))
+
+
+def test_segment_backwards_suggests_the_other_way(shortest_plan):
+    with pytest.raises(PreferenceError, match=(
+            r"segment:destination-landmark: the route passes the landmark \(cell 12\) before "
+            r"the destination \(cell 4\); did you mean segment:landmark-destination\?")):
+        explain(shortest_plan, Preference.parse(locality="segment:destination-landmark"))
+
+
+def test_basic_explanation(shortest_plan, safest_plan):
+    assert basic_explanation(shortest_plan) == (
+        "The robot moves east twice, north twice, east, north, east and north, and stops at "
+        "the destination in grid 4.")
+    assert basic_explanation(safest_plan) == (
+        "The robot moves east twice, north twice, west, north twice and east three times, and "
+        "stops at the destination in grid 4.")
+
+
+def test_named_places_take_the_right_preposition():
+    warehouse = load_map("warehouse")
+    plan = solve(GridMDP(warehouse), Objective.BALANCED)
+    texts = explain(plan, Preference(Objective.BALANCED, corpus=Corpus.LANDMARK,
+                                     specificity=Specificity.ALL)).texts()
+    assert texts[0] == "The robot moves along the corridor at the loading dock."
+    assert "The robot leaves the crowded passage at the pallet scale." in texts
+    assert texts[-1] == "The robot stops in the shipping office."

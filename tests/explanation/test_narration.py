@@ -1,0 +1,105 @@
+import itertools
+
+import pytest
+
+from explanation import Corpus, ExecutedStep, Preference, PreferenceError, narrate
+from planning import Action, SlipKind
+
+# A synthetic run of the shortest plan on the paper map with every kind of slip:
+# (cell, action, slip); the outcome is where the MDP's move takes it.
+_RUN = [
+    (20, Action.EAST, SlipKind.STAY),       # wheel spin at the start
+    (20, Action.EAST, SlipKind.INTENDED),
+    (21, Action.EAST, SlipKind.LEFT),       # a wrong turn north, into the obstacle 16
+    (21, Action.EAST, SlipKind.INTENDED),
+    (22, Action.NORTH, SlipKind.RIGHT),     # skids east, off the route
+    (23, Action.NORTH, SlipKind.INTENDED),
+    (18, Action.NORTH, SlipKind.INTENDED),
+    (13, Action.NORTH, SlipKind.BACK),      # pushed back south
+    (18, Action.NORTH, SlipKind.INTENDED),
+    (13, Action.NORTH, SlipKind.INTENDED),
+    (8, Action.EAST, SlipKind.INTENDED),
+    (9, Action.NORTH, SlipKind.RIGHT),      # a wrong turn east, into the map's edge
+    (9, Action.NORTH, SlipKind.INTENDED),
+    (4, Action.STOP, SlipKind.INTENDED),
+]
+
+
+@pytest.fixture(scope="module")
+def trace(shortest_plan, paper_mdp):
+    steps = []
+    for cell, action, slip in _RUN:
+        assert shortest_plan.action(cell) is action
+        outcome = paper_mdp.move(cell, slip.direction(action))
+        steps.append(ExecutedStep(cell, action, paper_mdp.move(cell, action), outcome, slip))
+    for before, after in itertools.pairwise(steps):
+        assert before.outcome_cell == after.cell
+    return steps
+
+
+def test_concrete_narration_tells_slips_truthfully(trace, shortest_plan):
+    assert narrate(trace, shortest_plan, Preference()) == (
+        "The robot tried to move east in grid 20 but slipped and stayed in grid 20.",
+        "The robot moves east in grid 20.",
+        "The robot tried to move east in grid 21 but bumped into an obstacle and stayed in "
+        "grid 21.",
+        "The robot moves east in grid 21.",
+        "The robot tried to move north in grid 22 but slipped east into grid 23.",
+        "The robot moves north in grid 23.",
+        "The robot moves north in grid 18.",
+        "The robot tried to move north in grid 13 but slipped south into grid 18.",
+        "The robot moves north in grid 18.",
+        "The robot moves north in grid 13.",
+        "The robot moves east in grid 8.",
+        "The robot tried to move north in grid 9 but bumped into the wall and stayed in grid 9.",
+        "The robot moves north in grid 9.",
+        "The robot stops in grid 4.",
+    )
+
+
+def test_egocentric_narration_tracks_the_real_heading(trace, shortest_plan):
+    assert narrate(trace, shortest_plan, Preference(corpus=Corpus.EGOCENTRIC)) == (
+        "The robot tried to set off east from grid 20 but slipped and stayed in grid 20.",
+        "The robot goes straight in grid 20.",  # it faces east after the spin
+        "The robot tried to go straight in grid 21 but bumped into an obstacle and stayed in "
+        "grid 21.",
+        "The robot turns right in grid 21.",  # the wrong turn left it facing north
+        "The robot tried to turn left in grid 22 but slipped to its right into grid 23.",
+        "The robot turns left in grid 23.",
+        "The robot goes straight in grid 18.",
+        "The robot tried to go straight in grid 13 but slipped backwards into grid 18.",
+        "The robot goes straight in grid 18.",  # pushed back, still facing north
+        "The robot goes straight in grid 13.",
+        "The robot turns right in grid 8.",
+        "The robot tried to turn left in grid 9 but bumped into the wall and stayed in grid 9.",
+        "The robot turns left in grid 9.",
+        "The robot stops in grid 4.",
+    )
+
+
+def test_landmark_narration(trace, shortest_plan):
+    sentences = narrate(trace, shortest_plan, Preference(corpus=Corpus.LANDMARK))
+    assert sentences[0] == ("The robot tried to move along the corridor in the start but "
+                            "slipped and stayed in the start.")
+    assert sentences[4] == ("The robot tried to move along the corridor on the way from the "
+                            "start to the landmark but slipped sideways along the corridor.")
+    assert sentences[5] == "The robot moves into the crowded passage near the landmark."
+    assert sentences[7] == ("The robot tried to leave the crowded passage on the way from the "
+                            "landmark to the destination but slipped backwards into the "
+                            "crowded passage.")
+    assert sentences[-1] == "The robot stops in the destination."
+
+
+def test_locality_and_specificity_select_steps(trace, shortest_plan):
+    critical = narrate(trace, shortest_plan, Preference.parse(specificity="critical"))
+    assert [index for index, sentence in enumerate(critical) if sentence] == [0, 1, 13]
+    segment = narrate(trace, shortest_plan,
+                      Preference.parse(locality="segment:landmark-destination"))
+    told = [trace[index].cell for index, sentence in enumerate(segment) if sentence]
+    assert told == [13, 13, 8, 9, 9, 4]  # off-route 23 and 18 are outside the segment
+    assert len(segment) == len(trace)
+
+
+def test_narration_with_a_segment_off_the_route(trace, safest_plan):
+    with pytest.raises(PreferenceError, match="cell 13 is not on the safest route"):
+        narrate(trace, safest_plan, Preference.parse("safest", "segment:13-destination"))

@@ -1,0 +1,242 @@
+import json
+
+import pytest
+
+from explanation import (
+    Corpus,
+    Preference,
+    QuestionError,
+    QuestionKind,
+    answer,
+    explain,
+    questions,
+)
+from explanation.corpus import base_form
+from planning import MOVES, GridMDP, Objective, bundled_map_names, load_map, solve
+
+PAPER_ANSWER = ("The robot moves east in grid 12, because it is part of the optimal robotic plan "
+                "to achieve the shortest route, while taking a different action in grid 12 "
+                "cannot guarantee the shortest route.")
+
+
+@pytest.mark.parametrize("question", [
+    "Why does the robot move east rather than take a different action in grid 12?",
+    "why does the robot move east rather than taking a different action in grid 12",
+    "  WHY DOES THE ROBOT MOVE EAST RATHER THAN TAKE A DIFFERENT ACTION IN GRID 12 ?? ",
+    "Why does the robot moves east rather than take a different action in grid 12?",
+])
+def test_paper_question_gets_the_paper_answer(shortest_plan, question):
+    result = answer(question, shortest_plan, Preference())
+    assert result.kind is QuestionKind.WHY
+    assert result.text.startswith(PAPER_ANSWER + " ")
+
+
+def test_answer_numbers_follow(shortest_plan):
+    result = answer("Why does the robot move east rather than take a different action in "
+                    "grid 12?", shortest_plan, Preference())
+    assert result.text[len(PAPER_ANSWER) + 1:] == (
+        "Following the plan from there takes 5.43 steps and 1.41 crowded entries on average "
+        "to reach the destination. Instead, moving north would bump into an obstacle and take "
+        "6.48 steps (1.05 more) and 1.41 crowded entries (the same); moving south would take "
+        "7.42 steps (1.99 more) and 1.46 crowded entries (0.05 more); moving west would take "
+        "7.37 steps (1.94 more) and 1.35 crowded entries (0.06 fewer). Every other action "
+        "still reaches the destination, but at a higher expected cost for the shortest route "
+        "(counting steps) than the plan's 5.43.")
+
+
+@pytest.mark.parametrize("objective", list(Objective))
+def test_answer_numbers_are_the_q_values(paper_mdp, objective):
+    plan = solve(paper_mdp, objective)
+    route_cells = [s.state for s in explain(plan, Preference(objective)).sentences][:-1]
+    for cell in route_cells:
+        result = answer(f"why does the robot {plan.action(cell).word} rather than take a "
+                        f"different action in grid {cell}", plan, Preference(objective))
+        (state,) = result.details["states"]
+        assert state["cell"] == cell
+        assert state["expected_cost"] == pytest.approx(plan.values[cell], abs=1e-9)
+        for alternative in state["alternatives"]:
+            column = MOVES.index(next(a for a in MOVES if a.word == alternative["action"]))
+            assert alternative["expected_cost"] == pytest.approx(
+                plan.q_values[cell, column], abs=1e-9)
+            assert alternative["expected_cost"] == pytest.approx(
+                alternative["expected_steps"]
+                + plan.crowd_weight * alternative["expected_crowded"], abs=1e-9)
+            assert alternative["expected_cost"] >= state["expected_cost"] - 1e-9
+            assert alternative["can_reach"] is True
+        json.dumps(result.details, allow_nan=False)
+
+
+def test_start_numbers_are_the_reference_statistics(shortest_plan):
+    result = answer("Why does the robot move east rather than take a different action in grid "
+                    "20?", shortest_plan, Preference())
+    (state,) = result.details["states"]
+    assert state["expected_steps"] == pytest.approx(10.613, abs=1e-3)
+    assert state["expected_crowded"] == pytest.approx(1.540, abs=1e-3)
+
+
+def test_question_in_every_corpus_wording(shortest_plan):
+    landmark = answer("Why does the robot move into the crowded passage rather than take a "
+                      "different action in the landmark?", shortest_plan,
+                      Preference(corpus=Corpus.LANDMARK))
+    assert landmark.text.startswith(
+        "The robot moves into the crowded passage in the landmark, because it is part of the "
+        "optimal robotic plan to achieve the shortest route, while taking a different action "
+        "in the landmark cannot guarantee the shortest route. ")
+    egocentric = answer("Why does the robot turn right rather than take a different action in "
+                        "grid 12?", shortest_plan, Preference(corpus=Corpus.EGOCENTRIC))
+    assert egocentric.text.startswith("The robot turns right in grid 12, because")
+    assert "going straight would bump into an obstacle" in egocentric.text
+    # worded in one corpus, answered in another
+    mixed = answer("why does the robot turn right rather than take a different action in the "
+                   "landmark", shortest_plan, Preference())
+    assert mixed.text.startswith(PAPER_ANSWER)
+
+
+def test_ambiguous_landmark_wording_answers_each_state(shortest_plan):
+    result = answer("Why does the robot move along the corridor rather than take a different "
+                    "action on the way from the start to the landmark?", shortest_plan,
+                    Preference(corpus=Corpus.LANDMARK))
+    assert [s["cell"] for s in result.details["states"]] == [21, 22]
+    assert "In grid 21, following the plan" in result.text
+    assert "In grid 22, following the plan" in result.text
+
+
+def test_why_about_an_action_the_robot_does_not_take(shortest_plan):
+    result = answer("Why does the robot move north rather than take a different action in "
+                    "grid 12?", shortest_plan, Preference())
+    assert result.text.startswith("The robot does not move north in grid 12; it moves east "
+                                  "there. " + PAPER_ANSWER)
+
+
+def test_why_not(shortest_plan):
+    result = answer("Why does the robot move east rather than north in grid 12?",
+                    shortest_plan, Preference())
+    assert result.kind is QuestionKind.WHY_NOT
+    assert result.text == (
+        "The robot moves east rather than moving north in grid 12, because moving north would "
+        "bump into an obstacle and take 6.48 steps and 1.41 crowded entries on average to "
+        "reach the destination, against 5.43 steps and 1.41 crowded entries for moving east: "
+        "an expected cost of 6.48 instead of 5.43 for the shortest route (counting steps).")
+    assert result.details["foils"] == ["north"]
+
+
+def test_why_not_safest_counts_crowds(safest_plan):
+    result = answer("Why does the robot move west rather than east in grid 12?", safest_plan,
+                    Preference(Objective.SAFEST))
+    assert "counting each crowded entry as 100 extra steps" in result.text
+    alternative = {a["action"]: a for a in result.details["alternatives"]}["east"]
+    assert alternative["expected_steps"] < result.details["expected_steps"]
+    assert alternative["expected_cost"] > result.details["expected_cost"]
+
+
+def test_what(shortest_plan):
+    on_route = answer("What does the robot do in grid 13?", shortest_plan, Preference())
+    assert on_route.kind is QuestionKind.WHAT
+    assert on_route.text == ("The robot moves north in grid 13. It is on the nominal route, 5 "
+                             "steps from the start. From there the plan takes 4.03 steps and "
+                             "0.41 crowded entries on average to reach the destination.")
+    off_route = answer("what does the robot do in grid 15", shortest_plan,
+                       Preference(corpus=Corpus.LANDMARK))
+    assert off_route.text.startswith("The robot moves to the start from the corridor. It is "
+                                     "off the nominal route: the robot gets there only by "
+                                     "slipping.")
+    obstacle = answer("What does the robot do in grid 7?", shortest_plan, Preference())
+    assert obstacle.text == "Grid 7 is an obstacle: the robot never stands there."
+    named = answer("What does the robot do at the landmark?", shortest_plan, Preference())
+    assert named.text.startswith("The robot moves east in grid 12.")
+
+
+def test_when(shortest_plan):
+    result = answer("When does the robot move north?", shortest_plan, Preference())
+    assert result.kind is QuestionKind.WHEN
+    assert result.text == "The robot moves north in grid 22, in grid 17, in grid 13 and in grid 9."
+    assert result.details["cells"] == [22, 17, 13, 9]
+    turning = answer("When does the robot turn left?", shortest_plan,
+                     Preference(corpus=Corpus.EGOCENTRIC))
+    assert turning.text == "The robot turns left in grid 22, in grid 13 and in grid 9."
+    never = answer("When does the robot move west?", shortest_plan, Preference())
+    assert never.text == "The robot never moves west on its nominal route."
+
+
+def test_what_if_blocked(shortest_plan, safest_plan):
+    result = answer("What if grid 13 were blocked?", shortest_plan, Preference())
+    assert result.kind is QuestionKind.WHAT_IF_BLOCKED
+    assert result.text == (
+        "If grid 13 were blocked, the robot would no longer pass through grids 13, 8 and 9, "
+        "and would go through grids 11, 6, 1, 2 and 3 instead: 10 steps instead of 8. On "
+        "average it would take 13.74 steps instead of 10.61, and 0.16 crowded entries instead "
+        "of 1.54.")
+    assert result.details["new_route"] == [20, 21, 22, 17, 12, 11, 6, 1, 2, 3, 4]
+    same = answer("What if grid 18 were blocked?", safest_plan, Preference(Objective.SAFEST))
+    assert same.text.startswith("If grid 18 were blocked, the route would stay the same (10 "
+                                "steps), but on average")
+    cut = answer("What if grid 21 were blocked?", shortest_plan, Preference())
+    assert cut.text == ("If grid 21 were blocked, the robot could not reach the destination "
+                        "from the start: the obstacles would cut it off.")
+    assert cut.details["reachable"] is False
+    start = answer("what if the start were blocked", shortest_plan, Preference())
+    assert start.text == "Grid 20 is the start; it cannot be blocked."
+
+
+@pytest.mark.parametrize(("question", "message"), [
+    ("How are you?", r"cannot read the question 'How are you\?'; questions look like: Why does "
+                     r"the robot move east rather than take a different action in grid 12\?"),
+    ("Why does the robot fly rather than take a different action in grid 12?",
+     r"'fly' is not an action of the robot"),
+    ("Why does the robot move east rather than take a different action in the kitchen?",
+     r"no state is called 'in the kitchen'"),
+    ("When does the robot dance?", r"'dance' is not an action of the robot"),
+    ("What if the corridor were blocked?", r"'the corridor' names \d+ states; name one"),
+    ("What does the robot do in grid 99?", r"grid 99 is not on the map \(cells 0 to 24\)"),
+    ("Why does the robot move east rather than east in grid 12?",
+     r"'east' is what the robot does in grid 12"),
+])
+def test_questions_that_cannot_be_answered(shortest_plan, question, message):
+    with pytest.raises(QuestionError, match=message):
+        answer(question, shortest_plan, Preference())
+
+
+def test_questions_lists_one_per_sentence_then_other_kinds(shortest_plan):
+    preference = Preference.parse(locality="segment:landmark-destination")
+    listed = questions(shortest_plan, preference)
+    assert listed == [
+        "Why does the robot move east rather than take a different action in grid 12?",
+        "Why does the robot move north rather than take a different action in grid 13?",
+        "Why does the robot move east rather than take a different action in grid 8?",
+        "Why does the robot move north rather than take a different action in grid 9?",
+        "Why does the robot stop rather than take a different action in grid 4?",
+        "Why does the robot move east rather than north in grid 12?",
+        "When does the robot move east?",
+        "What does the robot do in grid 15?",
+        "What if grid 9 were blocked?",
+    ]
+
+
+_CASES = [(name, objective, corpus) for name in bundled_map_names()
+          for objective in (Objective.SHORTEST, Objective.SAFEST) for corpus in Corpus]
+
+
+@pytest.mark.parametrize(("name", "objective", "corpus"), _CASES,
+                         ids=[f"{n}-{o.value}-{c.value}" for n, o, c in _CASES])
+def test_every_listed_question_is_answered(name, objective, corpus):
+    plan = solve(GridMDP(load_map(name)), objective)
+    preference = Preference(objective, corpus=corpus)
+    sentences = explain(plan, preference).sentences
+    listed = questions(plan, preference)
+    for sentence in sentences:
+        question = (f"Why does the robot {base_form(sentence.action_words)} rather than take a "
+                    f"different action {sentence.place_words}?")
+        assert question in listed
+        result = answer(question, plan, preference)
+        assert result.kind is QuestionKind.WHY
+        assert result.text.startswith(f"The robot {sentence.action_words} "
+                                      f"{sentence.place_words}, because it is part of the "
+                                      "optimal robotic plan")
+        assert sentence.state in [s["cell"] for s in result.details["states"]]
+    others = [question for question in listed if "take a different action" not in question]
+    assert len(others) >= 3
+    for question in others:
+        result = answer(question, plan, preference)
+        assert result.kind is not QuestionKind.WHY
+        assert result.text and "None" not in result.text
+        json.dumps(result.details, allow_nan=False)
