@@ -45,6 +45,14 @@ ROUTES = {
         Objective.SAFEST: "109E 110N 98N 86E 87E 88E 89E 90E 91E 92E 93E 94E 95N 83N 71N 59N "
                           "47N 35N 23W 22W 21W 20W 19N 7W 6stop",
     },
+    "station": {
+        Objective.SHORTEST: "154N 139E 140N 125N 110E 111E 112E 113E 114N 99N 84N 69N 54E 55N "
+                            "40N 25N 10E 11E 12E 13stop",
+        Objective.BALANCED: "154N 139E 140E 141E 142E 143E 144E 145E 146E 147E 148E 149N 134N "
+                            "119N 104N 89W 88N 73N 58N 43N 28N 13stop",
+        Objective.SAFEST: "154N 139W 138W 137W 136W 135N 120N 105N 90N 75N 60N 45N 30N 15N 0E "
+                          "1E 2E 3E 4E 5E 6E 7E 8E 9E 10E 11E 12E 13stop",
+    },
 }
 
 
