@@ -26,6 +26,7 @@ import time
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 from pathlib import Path
+from typing import NamedTuple
 
 import numpy as np
 
@@ -109,13 +110,20 @@ class TraceStep:
         }
 
 
-class FrameSample:
-    """The robot's base pose at one frame time, recorded during the run for the GIF."""
+class FrameSample(NamedTuple):
+    """The robot's base pose at one frame time, recorded during the run for the GIF.
 
-    __slots__ = ("orientation", "position", "step", "time")
+    Attributes:
+        time: simulated seconds since the run began.
+        step: index of the step under way.
+        position: the base's ``(x, y, z)``.
+        orientation: the base's quaternion ``(x, y, z, w)``.
+    """
 
-    def __init__(self, time: float, step: int, position: tuple, orientation: tuple):
-        self.time, self.step, self.position, self.orientation = time, step, position, orientation
+    time: float
+    step: int
+    position: tuple[float, float, float]
+    orientation: tuple[float, float, float, float]
 
 
 @dataclass(frozen=True)
@@ -144,6 +152,11 @@ class ExecutionResult:
     def speed_up(self) -> float:
         """Simulated time over the physics loop's wall time."""
         return self.simulated_time / self.physics_seconds if self.physics_seconds else math.inf
+
+
+def _reached(steps: Sequence[TraceStep]) -> bool:
+    """Whether a run's last step is the stop at the destination."""
+    return bool(steps) and steps[-1].action is Action.STOP
 
 
 def _round(value: float) -> float:
@@ -256,18 +269,18 @@ def trace_document(plan: Plan, seed: int, steps: Sequence[TraceStep],
     """The ``trace.json`` document: the run's settings and one entry per executed step."""
     mdp = plan.mdp
     model = mdp.transition_model
-    reached = bool(steps) and steps[-1].action is Action.STOP
     return {
         "map": mdp.grid_map.name,
         "objective": plan.objective.value,
         "seed": seed,
+        # Rounded: 0.2 / 4 is 0.04999999999999999 in binary floating point.
         "transition_model": {"success_probability": model.success_probability,
-                             **{slip.value: model.probability(slip) for slip in SlipKind
-                                if slip is not SlipKind.INTENDED}},
+                             **{slip.value: round(model.probability(slip), 12)
+                                for slip in SlipKind if slip is not SlipKind.INTENDED}},
         "time_step": time_step,
         "start": mdp.start,
         "destination": mdp.destination,
-        "reached_destination": reached,
+        "reached_destination": _reached(steps),
         "steps_taken": len(steps),
         "simulated_time": _round(steps[-1].end_time) if steps else 0.0,
         "steps": [step.to_dict() for step in steps],
@@ -350,7 +363,7 @@ def execute_plan(plan: Plan, preference: Preference, out_dir: str | Path | None,
                       "narration.txt": folder / "narration.txt"})
     return ExecutionResult(
         steps=steps, narration=narration,
-        reached_destination=bool(steps) and steps[-1].action is Action.STOP,
+        reached_destination=_reached(steps),
         simulated_time=steps[-1].end_time if steps else 0.0, physics_seconds=physics_seconds,
         frame_count=frame_count, files=files)
 
