@@ -6,9 +6,24 @@ For an objective with crowd weight ``w`` the optimal values solve the Bellman eq
     V(D) = 0,
     V(s) = min_a Q(s, a),   Q(s, a) = sum_s' P(s' | s, a) * (1 + w * crowded(s') + V(s')).
 
-Cells outside the destination's connected component cannot reach it and get ``inf``.
-Every cell inside it can (a move reaches its intended neighbour with positive
-probability), so the optimal policy is proper there.
+Cells outside the destination's connected component cannot reach it and get ``inf``;
+they are left out of every computation, so they cost nothing. Every cell inside it can
+(a move reaches its intended neighbour with positive probability), so the optimal
+policy is proper there.
+
+Method: value iteration from the breadth-first distances to the destination, with each
+cell's self-loop (staying put, bumping into a wall) solved exactly. Small maps use
+vectorised Jacobi sweeps in NumPy; large maps (``KERNEL_MIN_CELLS``) use Gauss-Seidel
+sweeps in a compiled kernel (``planning.kernels``), in breadth-first order from the
+destination, alternating direction. No transition matrix is built: the neighbour table
+of ``GridMDP`` is the model.
+
+Stopping rule and error bound: iteration stops when the Bellman residual
+``eps = max_s |(BV)(s) - V(s)|`` is at most ``tolerance`` (not when values stop
+changing). Every step costs at least 1, so a policy's expected number of steps is at most
+its cost, and (Bertsekas' SSP bounds with unit costs) ``V / (1 + eps) <= V* <= V / (1 -
+eps)``: the values are within a relative ``eps / (1 - eps)`` of the optimum, stated in
+``Plan.error_bound``.
 
 Tie-break: the greedy policy takes the move with the smallest Q-value; moves whose Q-values
 are within ``TIE_TOLERANCE`` (relative) of the smallest count as tied, and the first of
@@ -24,13 +39,15 @@ import numpy as np
 
 from planning.errors import PolicyError, UnreachableDestinationError
 from planning.mdp import Action, GridMDP, Objective
+from planning.statistics import policy_values, slip_tables, use_kernel
 
-__all__ = ["TIE_TOLERANCE", "Plan", "evaluate_policy", "solve"]
+__all__ = ["RESIDUAL_TOLERANCE", "TIE_TOLERANCE", "Plan", "evaluate_policy", "solve"]
 
 #: Relative tolerance under which two Q-values count as tied.
 TIE_TOLERANCE = 1e-9
-#: Stop iterating when the Bellman residual is below this (absolute, per cell).
+#: Default bound on the Bellman residual (absolute): values within relative 1e-10.
 RESIDUAL_TOLERANCE = 1e-10
+_MAX_SWEEPS = 1_000_000
 _NO_ACTION = -1
 
 
@@ -49,6 +66,9 @@ class Plan:
         policy: ``(num_cells,)`` int8 ``Action`` codes; -1 where there is no action.
         optimal: whether the policy is optimal for the objective (False for a policy
             evaluated from outside that is not).
+        error_bound: the values are within this relative error of the exact ones (from
+            the certified Bellman residual; 0 for an evaluated policy, solved directly or
+            to round-off).
     """
 
     mdp: GridMDP
@@ -58,6 +78,7 @@ class Plan:
     q_values: np.ndarray
     policy: np.ndarray
     optimal: bool = True
+    error_bound: float = 0.0
 
     def action(self, cell: int) -> Action | None:
         """The policy's action in ``cell``, or None where the destination is unreachable."""
@@ -69,8 +90,16 @@ class Plan:
         return bool(np.isfinite(self.values[int(cell)]))
 
 
-def solve(mdp: GridMDP, objective: Objective, crowd_weight: float | None = None) -> Plan:
+def solve(mdp: GridMDP, objective: Objective, crowd_weight: float | None = None, *,
+          tolerance: float = RESIDUAL_TOLERANCE, kernel: bool | None = None) -> Plan:
     """The optimal plan for ``objective`` (crowd weight: the objective's default if None).
+
+    Args:
+        mdp: the MDP.
+        objective: what to minimise.
+        crowd_weight: the weight ``w`` of R2 (default: the objective's).
+        tolerance: stop when the Bellman residual is at most this (absolute, in (0, 1)).
+        kernel: use the compiled kernel (True), NumPy (False), or decide by map size (None).
 
     Raises:
         UnreachableDestinationError: when the start cannot reach the destination.
@@ -78,15 +107,19 @@ def solve(mdp: GridMDP, objective: Objective, crowd_weight: float | None = None)
     weight = objective.default_crowd_weight if crowd_weight is None else float(crowd_weight)
     if weight < 0:
         raise ValueError(f"crowd_weight must be non-negative, got {weight}")
-    reachable = _reachable(mdp)
-    values = _value_iteration(mdp, weight, reachable)
-    q_values = _q_values(mdp, values, weight, reachable)
-    policy = _greedy(mdp, q_values, reachable)
-    return Plan(mdp, objective, weight, values, q_values, policy)
+    if not 0.0 < tolerance < 1.0:
+        raise ValueError(f"tolerance must be in (0, 1), got {tolerance}")
+    if use_kernel(mdp, kernel):
+        values, q_values, residual = _kernel_iteration(mdp, weight, tolerance)
+    else:
+        values, q_values, residual = _numpy_iteration(mdp, weight, tolerance)
+    policy = _greedy(mdp, q_values, np.isfinite(values))
+    return Plan(mdp, objective, weight, values, q_values, policy,
+                error_bound=residual / (1.0 - residual))
 
 
 def evaluate_policy(mdp: GridMDP, policy: object, objective: Objective,
-                    crowd_weight: float | None = None) -> Plan:
+                    crowd_weight: float | None = None, *, kernel: bool | None = None) -> Plan:
     """Evaluate a policy from elsewhere (e.g. a user's RL agent) for ``objective``.
 
     Args:
@@ -96,54 +129,108 @@ def evaluate_policy(mdp: GridMDP, policy: object, objective: Objective,
             on obstacles and unreachable cells are ignored.
         objective: the objective whose costs to evaluate.
         crowd_weight: the R2 weight (default: the objective's).
+        kernel: as in ``solve``.
+
+    Returns:
+        A ``Plan`` whose values are the policy's expected costs (``inf`` where it does not
+        reach the destination with probability 1), whose Q-values are those of each move
+        followed by the policy, and whose ``optimal`` says whether it is optimal.
 
     Raises:
         PolicyError: when the shape does not fit, an entry is not an action, the policy
             stops outside the destination, or it does not reach the destination from the
             start with probability 1.
     """
-    from planning.statistics import policy_values
-
     weight = objective.default_crowd_weight if crowd_weight is None else float(crowd_weight)
-    codes = _policy_codes(mdp, policy)
     reachable = _reachable(mdp)
-    values = policy_values(mdp, codes, 1.0 + weight * mdp.crowded)
+    codes = _policy_codes(mdp, policy, reachable)
+    values = policy_values(mdp, codes, 1.0 + weight * mdp.crowded, kernel)
     if not np.isfinite(values[mdp.start]):
         raise PolicyError("the policy does not reach the destination from the start with "
-                          "probability 1")
+                          "probability 1: it can get stuck in a loop it never leaves; "
+                          "check the moves that lead away from the destination")
     q_values = _q_values(mdp, values, weight, reachable)
-    optimal_values = solve(mdp, objective, weight).values
+    optimal_values = solve(mdp, objective, weight, kernel=kernel).values
     optimal = bool(np.allclose(values[reachable], optimal_values[reachable], rtol=1e-7))
     return Plan(mdp, objective, weight, values, q_values, codes, optimal)
 
 
-def _reachable(mdp: GridMDP) -> np.ndarray:
+def _reachable(mdp: GridMDP, distances: np.ndarray | None = None) -> np.ndarray:
     """Boolean mask of the cells that can reach the destination; raises if the start cannot."""
-    reachable = mdp.distances_to_destination() >= 0
+    if distances is None:
+        distances = mdp.distances_to_destination()
+    reachable = distances >= 0
     if not reachable[mdp.start]:
         raise UnreachableDestinationError(
             f"the destination (cell {mdp.destination}) cannot be reached from the start "
-            f"(cell {mdp.start}): obstacles separate them")
+            f"(cell {mdp.start}): obstacles separate them; open a path between them")
     return reachable
 
 
-def _value_iteration(mdp: GridMDP, weight: float, reachable: np.ndarray) -> np.ndarray:
-    """Jacobi value iteration from the BFS distances until the residual bound is met."""
-    values = np.where(reachable, mdp.distances_to_destination().astype(np.float64), np.inf)
+def _numpy_iteration(mdp: GridMDP, weight: float,
+                     tolerance: float) -> tuple[np.ndarray, np.ndarray, float]:
+    """Jacobi value iteration with self-loops solved exactly, from the BFS distances.
+
+    Returns the values, the Q-values and the certified Bellman residual.
+    """
+    distances = mdp.distances_to_destination()
+    reachable = _reachable(mdp, distances)
     inside = reachable.copy()
     inside[mdp.destination] = False
-    safe = np.where(reachable, values, 0.0)
+    cells = np.flatnonzero(inside)
+    entry_cost = weight * mdp.crowded
+    # Per (cell, move): the probability of ending in the cell itself, and the other targets.
+    targets = [(cells_of[cells], probability) for cells_of, probability in mdp.slip_targets()]
+    self_probability = sum(probability * (moved == cells[:, None])
+                           for moved, probability in targets)
+    moving = 1.0 - self_probability
+    values = np.where(reachable, distances.astype(np.float64), 0.0)
     while True:
-        backed = mdp.bellman_backup(safe, weight).min(axis=1)
-        residual = np.abs(backed[inside] - safe[inside]).max(initial=0.0)
-        safe[inside] = backed[inside]
-        if residual < RESIDUAL_TOLERANCE * max(1.0, float(safe.max(initial=0.0))):
-            break
-    return np.where(reachable, safe, np.inf)
+        after = values + entry_cost
+        for _ in range(8):  # sweeps between certifications (each certification is a backup)
+            total = 1.0 + self_probability * entry_cost[cells, None]
+            for moved, probability in targets:
+                total += probability * np.where(moved == cells[:, None], 0.0, after[moved])
+            with np.errstate(divide="ignore"):
+                values[cells] = (total / moving).min(axis=1)
+            after = values + entry_cost
+        q_values = _q_values(mdp, values, weight, reachable)
+        residual = float(np.abs(q_values[cells].min(axis=1) - values[cells]).max(initial=0.0))
+        if residual <= tolerance:
+            values[~reachable] = np.inf
+            return values, q_values, residual
+
+
+def _kernel_iteration(mdp: GridMDP, weight: float,
+                      tolerance: float) -> tuple[np.ndarray, np.ndarray, float]:
+    """Compiled Gauss-Seidel value iteration in BFS order, certified by the residual."""
+    from planning import kernels
+
+    distances = np.empty(mdp.num_cells, dtype=np.int64)
+    order = np.empty(mdp.num_cells, dtype=np.int64)
+    count = kernels.bfs_order(mdp.neighbours, mdp.free, mdp.destination, distances, order)
+    _reachable(mdp, distances)
+    order = order[1:count]  # the destination is first; its value stays 0
+    tables = slip_tables(mdp.transition_model)
+    entry_cost = weight * mdp.crowded
+    values = distances.astype(np.float64)
+    values[distances < 0] = np.inf
+    q_values = np.full((mdp.num_cells, 4), np.inf)
+    q_values[mdp.destination] = 0.0
+    model = (mdp.neighbours, tables.weights, tables.stay_probability, entry_cost, order,
+             values)
+    sweep_tolerance = tolerance / 2
+    while True:
+        kernels.optimal_sweeps(*model, sweep_tolerance, _MAX_SWEEPS)
+        residual = kernels.bellman_residual(*model, q_values)
+        if residual <= tolerance:
+            return values, q_values, float(residual)
+        sweep_tolerance /= 4
 
 
 def _q_values(mdp: GridMDP, values: np.ndarray, weight: float,
               reachable: np.ndarray) -> np.ndarray:
+    """One vectorised Bellman backup of ``values``: inf where unreachable, 0 at D."""
     safe = np.where(reachable, values, 0.0)
     q_values = mdp.bellman_backup(safe, weight)
     q_values[~reachable] = np.inf
@@ -152,6 +239,7 @@ def _q_values(mdp: GridMDP, values: np.ndarray, weight: float,
 
 
 def _greedy(mdp: GridMDP, q_values: np.ndarray, reachable: np.ndarray) -> np.ndarray:
+    """The greedy policy with the module's tie-break (first tied move in MOVES order)."""
     best = q_values.min(axis=1, keepdims=True)
     tied = q_values <= best + TIE_TOLERANCE * np.maximum(1.0, np.abs(best))
     policy = np.argmax(tied, axis=1).astype(np.int8)  # first tied move in MOVES order
@@ -160,14 +248,14 @@ def _greedy(mdp: GridMDP, q_values: np.ndarray, reachable: np.ndarray) -> np.nda
     return policy
 
 
-def _policy_codes(mdp: GridMDP, policy: object) -> np.ndarray:
+def _policy_codes(mdp: GridMDP, policy: object, reachable: np.ndarray) -> np.ndarray:
+    """A user's policy as int8 ``Action`` codes on the reachable cells, -1 elsewhere."""
     array = np.asarray(policy, dtype=object)
     if array.shape not in ((mdp.grid_map.num_rows, mdp.grid_map.num_cols), (mdp.num_cells,)):
         raise PolicyError(f"the policy has shape {array.shape}; expected "
                           f"({mdp.grid_map.num_rows}, {mdp.grid_map.num_cols}) or "
                           f"({mdp.num_cells},), one action per cell")
     codes = np.full(mdp.num_cells, _NO_ACTION, dtype=np.int8)
-    reachable = mdp.distances_to_destination() >= 0
     for cell, entry in enumerate(array.ravel()):
         if not reachable[cell]:
             continue

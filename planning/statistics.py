@@ -1,12 +1,18 @@
 """Exact route statistics of any policy: nominal route, expected costs, reach probability.
 
-Everything here is computed exactly (linear algebra or iteration to a residual bound),
-never by sampling. For a proper policy ``pi`` and a per-entry cost ``c`` (the cost of a
-step that ends in ``s'``), the expected total cost to the destination solves
+Everything here is computed exactly (linear algebra, or iteration to a residual bound
+with a stated error bound), never by sampling. For a proper policy ``pi`` and a
+per-entry cost ``c`` (the cost of a step that ends in ``s'``), the expected total cost to
+the destination solves
 
     x(D) = 0,   x(s) = sum_s' P(s' | s, pi(s)) * (c(s') + x(s')).
 
-``c = 1`` gives E[steps] and ``c = crowded`` gives E[crowded entries].
+``c = 1`` gives E[steps] and ``c = crowded`` gives E[crowded entries]. Small problems are
+solved directly (dense LU); large ones by Gauss-Seidel sweeps in a compiled kernel
+(``planning.kernels``), ordered by how many intended moves lead each cell to the
+destination, until the residual ``r = max |T_pi x - x|`` is below a bound. Then the error
+is at most ``r * E[steps]`` in every cell (``x - x* = sum_t P^t (T_pi x - x)`` summed
+over the expected number of steps).
 """
 
 from __future__ import annotations
@@ -16,19 +22,31 @@ from typing import NamedTuple
 import numpy as np
 
 from planning.errors import PolicyError
-from planning.mdp import Action, GridMDP
+from planning.mdp import MOVES, Action, GridMDP, SlipKind, TransitionModel
 
 __all__ = [
+    "KERNEL_MIN_CELLS",
     "RouteStatistics",
     "RouteStep",
+    "SlipTables",
     "nominal_route",
     "policy_values",
     "reach_probability",
     "route_statistics",
+    "slip_tables",
+    "use_kernel",
 ]
 
-_DENSE_LIMIT = 3000  # states up to which a dense direct solve is the fastest exact method
+#: Maps with at least this many cells use the compiled kernels (Numba); smaller maps
+#: never import Numba, so they start fast.
+KERNEL_MIN_CELLS = 4096
+_DENSE_LIMIT = 1200  # states up to which a dense direct solve is the fastest exact method
 _RESIDUAL_TOLERANCE = 1e-12
+_MAX_SWEEPS = 1_000_000
+#: Reach probability on the kernel path drops masses below this; the dropped total is
+#: bounded and is at most ``steps * num_cells * _NEGLIGIBLE_MASS`` (far below 1e-15).
+_NEGLIGIBLE_MASS = 1e-30
+_SIDEWAYS = (SlipKind.INTENDED, SlipKind.LEFT, SlipKind.RIGHT, SlipKind.BACK)
 
 
 class RouteStep(NamedTuple):
@@ -45,6 +63,34 @@ class RouteStatistics(NamedTuple):
     expected_crowded: float
     nominal_steps: int
     nominal_crowded: int
+
+
+class SlipTables(NamedTuple):
+    """The slip model as arrays for the compiled kernels.
+
+    Attributes:
+        weights: ``(4, 4)``; ``weights[a, m]`` is the probability that intended move
+            ``a`` goes in direction ``m`` (both index ``MOVES``).
+        stay_probability: probability of staying put.
+    """
+
+    weights: np.ndarray
+    stay_probability: float
+
+
+def slip_tables(transition_model: TransitionModel) -> SlipTables:
+    """The ``SlipTables`` of a transition model (any success probability and weights)."""
+    weights = np.zeros((4, 4))
+    for move, action in enumerate(MOVES):
+        for slip in _SIDEWAYS:
+            weights[move, MOVES.index(slip.direction(action))] += transition_model.probability(
+                slip)
+    return SlipTables(weights, transition_model.probability(SlipKind.STAY))
+
+
+def use_kernel(mdp: GridMDP, kernel: bool | None) -> bool:
+    """Whether to use the compiled kernels: forced by ``kernel``, else by map size."""
+    return mdp.num_cells >= KERNEL_MIN_CELLS if kernel is None else bool(kernel)
 
 
 def nominal_route(mdp: GridMDP, policy: np.ndarray, start: int | None = None
@@ -83,7 +129,7 @@ def _policy_targets(mdp: GridMDP, policy: np.ndarray) -> list[tuple[np.ndarray, 
 
 def _proper_cells(mdp: GridMDP, policy: np.ndarray,
                   targets: list[tuple[np.ndarray, float]]) -> np.ndarray:
-    """Cells from which the policy reaches the destination with probability 1."""
+    """Cells from which the policy reaches the destination with probability 1 (small maps)."""
     acting = (policy >= 0) & (policy != Action.STOP)
     # Reverse reachability: cells that can reach the destination with positive probability.
     can_reach = np.zeros(mdp.num_cells, dtype=bool)
@@ -106,17 +152,23 @@ def _proper_cells(mdp: GridMDP, policy: np.ndarray,
         proper = shrunk
 
 
-def policy_values(mdp: GridMDP, policy: np.ndarray, entry_cost: np.ndarray) -> np.ndarray:
+def policy_values(mdp: GridMDP, policy: np.ndarray, entry_cost: np.ndarray,
+                  kernel: bool | None = None) -> np.ndarray:
     """Expected total ``entry_cost`` to the destination under ``policy``, for every cell.
 
     Args:
         mdp: the MDP.
         policy: ``(num_cells,)`` ``Action`` codes, -1 where there is none.
-        entry_cost: ``(num_cells,)`` cost of a step that ends in each cell.
+        entry_cost: ``(num_cells,)`` non-negative cost of a step that ends in each cell.
+        kernel: use the compiled kernel (True), NumPy (False), or decide by map size (None).
 
     Returns:
-        ``(num_cells,)`` float array; ``inf`` where the policy is not proper.
+        ``(num_cells,)`` float array; ``inf`` where the policy is not proper. On the
+        kernel path every entry is within ``1e-12 * max(1, max x) * E[steps]`` of exact.
     """
+    entry_cost = np.asarray(entry_cost, dtype=np.float64)
+    if use_kernel(mdp, kernel):
+        return _kernel_policy_values(mdp, np.asarray(policy, dtype=np.int8), entry_cost)
     targets = _policy_targets(mdp, policy)
     proper = _proper_cells(mdp, policy, targets)
     inside = proper.copy()
@@ -136,7 +188,7 @@ def policy_values(mdp: GridMDP, policy: np.ndarray, entry_cost: np.ndarray) -> n
             np.add.at(matrix, (np.flatnonzero(keep), columns[keep]), -probability)
         values[states] = np.linalg.solve(matrix, step_cost[states])
     else:
-        while True:
+        while True:  # Jacobi: only for mid-size maps forced onto the NumPy path
             updated = step_cost.copy()
             for cells, probability in targets:
                 updated += probability * values[cells]
@@ -148,12 +200,42 @@ def policy_values(mdp: GridMDP, policy: np.ndarray, entry_cost: np.ndarray) -> n
     return values
 
 
-def route_statistics(mdp: GridMDP, policy: np.ndarray, cell: int | None = None
-                     ) -> RouteStatistics:
-    """E[steps] and E[crowded entries] from ``cell`` (default: the start), and the nominal ones."""
+def _kernel_policy_values(mdp: GridMDP, policy: np.ndarray,
+                          entry_cost: np.ndarray) -> np.ndarray:
+    """``policy_values`` by compiled Gauss-Seidel sweeps, certified by the residual."""
+    from planning import kernels
+
+    tables = slip_tables(mdp.transition_model)
+    proper = np.empty(mdp.num_cells, dtype=np.bool_)
+    kernels.proper_cells(mdp.neighbours, tables.weights, policy, mdp.destination, proper)
+    acting = np.where(proper, policy, -1).astype(np.int8)
+    depth = np.empty(mdp.num_cells, dtype=np.int64)
+    order = np.empty(mdp.num_cells, dtype=np.int64)
+    count = kernels.policy_order(mdp.neighbours, acting, mdp.destination, depth, order)
+    order = order[1:count]  # without the destination, whose value stays 0
+    values = np.zeros(mdp.num_cells)
+    arguments = (mdp.neighbours, tables.weights, tables.stay_probability, entry_cost, order,
+                 values, acting)
+    sweep_tolerance = _RESIDUAL_TOLERANCE
+    while True:
+        kernels.policy_sweeps(*arguments, sweep_tolerance, _MAX_SWEEPS)
+        bound = _RESIDUAL_TOLERANCE * max(1.0, float(values.max(initial=0.0)))
+        if kernels.policy_residual(*arguments) <= bound:
+            break
+        sweep_tolerance /= 4
+    values[~proper] = np.inf
+    return values
+
+
+def route_statistics(mdp: GridMDP, policy: np.ndarray, cell: int | None = None,
+                     kernel: bool | None = None) -> RouteStatistics:
+    """E[steps] and E[crowded entries] from ``cell`` (default: the start), and the nominal ones.
+
+    ``kernel`` chooses the compiled or NumPy path as in ``policy_values``.
+    """
     cell = mdp.start if cell is None else int(cell)
-    steps = policy_values(mdp, policy, np.ones(mdp.num_cells))
-    crowded = policy_values(mdp, policy, mdp.crowded)
+    steps = policy_values(mdp, policy, np.ones(mdp.num_cells), kernel)
+    crowded = policy_values(mdp, policy, mdp.crowded, kernel)
     route = nominal_route(mdp, policy, cell)
     nominal_crowded = sum(int(mdp.crowded[step.cell]) for step in route[1:])
     return RouteStatistics(float(steps[cell]), float(crowded[cell]), len(route) - 1,
@@ -161,13 +243,29 @@ def route_statistics(mdp: GridMDP, policy: np.ndarray, cell: int | None = None
 
 
 def reach_probability(mdp: GridMDP, policy: np.ndarray, steps: int,
-                      cell: int | None = None) -> float:
-    """Probability that the policy reaches the destination within ``steps`` steps from ``cell``."""
+                      cell: int | None = None, kernel: bool | None = None) -> float:
+    """Probability that the policy reaches the destination within ``steps`` steps from ``cell``.
+
+    The state distribution is pushed forward ``steps`` times (exact; no sampling). The
+    kernel path (large maps) visits only cells that hold probability and drops masses
+    below 1e-30, so its answer is low by less than ``steps * num_cells * 1e-30``.
+    """
     if steps < 0:
         raise ValueError(f"steps must be non-negative, got {steps}")
+    origin = mdp.start if cell is None else int(cell)
+    if use_kernel(mdp, kernel):
+        from planning import kernels
+
+        tables = slip_tables(mdp.transition_model)
+        arrived, _ = kernels.reach_within(
+            mdp.neighbours, tables.weights, tables.stay_probability,
+            np.clip(np.asarray(policy, dtype=np.int64), 0, 3),
+            mdp.destination, origin, int(steps), _NEGLIGIBLE_MASS,
+            np.zeros(mdp.num_cells), np.zeros(mdp.num_cells))
+        return float(arrived)
     targets = _policy_targets(mdp, policy)
     distribution = np.zeros(mdp.num_cells)
-    distribution[mdp.start if cell is None else int(cell)] = 1.0
+    distribution[origin] = 1.0
     for _ in range(steps):
         moved = np.zeros(mdp.num_cells)
         moved[mdp.destination] = distribution[mdp.destination]

@@ -1,0 +1,409 @@
+"""Compiled (Numba) kernels for planning on large maps.
+
+Imported lazily by ``planning.solver`` and ``planning.statistics`` only for maps of at
+least ``KERNEL_MIN_CELLS`` cells (or when a caller forces the kernel), so small maps never
+pay Numba's import and start-up. Every function works on the neighbour table of
+``GridMDP`` (no transition matrix is ever built) and fills arrays the caller allocates,
+so ``tracemalloc`` sees the memory they use.
+
+The slip model enters as ``weights`` (``(4, 4)``: ``weights[a, m]`` is the probability
+that intended move ``a`` goes in direction ``m``, both indexing ``MOVES``) and
+``stay_probability``. A move into an obstacle or off the map reaches the cell itself
+(``neighbours[c, m] == c``), so its weight joins the self-loop. With ``U = V + c``
+(``c`` the cost of entering a cell) and ``n_m`` the neighbours:
+
+    Q(s, a) = unit + stay_probability * U(s) + sum_m weights[a, m] * U(n_m),
+
+``unit`` = 1 (one step) for planning and 0 for a pure entry cost. Gauss-Seidel solves
+each cell's self-loop exactly: with ``p_self`` the probability of ending in ``s``,
+``V(s) = (unit + p_self * c(s) + sum_{n_m != s} weights[a, m] U(n_m)) / (1 - p_self)``
+has the same fixed point and the same minimising moves as ``V(s) = min_a Q(s, a)``.
+"""
+
+from __future__ import annotations
+
+import numba
+import numpy as np
+
+__all__ = [
+    "bellman_residual",
+    "bfs_order",
+    "level_correction",
+    "optimal_sweeps",
+    "policy_order",
+    "policy_residual",
+    "policy_sweeps",
+    "proper_cells",
+    "reach_within",
+]
+
+_JIT = {"cache": True, "nogil": True}
+
+
+@numba.njit(**_JIT)
+def bfs_order(neighbours, free, source, distances, order):  # pragma: no cover - compiled
+    """Breadth-first search over free cells from ``source`` (moves are symmetric).
+
+    Fills ``distances`` (-1 where unreachable) and ``order`` (the reached cells in BFS
+    order, ``source`` first); returns how many cells were reached.
+    """
+    distances[:] = -1
+    distances[source] = 0
+    order[0] = source
+    head, tail = 0, 1
+    while head < tail:
+        cell = order[head]
+        head += 1
+        for move in range(4):
+            other = neighbours[cell, move]
+            if distances[other] < 0 and free[other]:
+                distances[other] = distances[cell] + 1
+                order[tail] = other
+                tail += 1
+    return tail
+
+
+@numba.njit(**_JIT)
+def _neighbourhood(neighbours, entry_cost, values, cell):  # pragma: no cover - compiled
+    """The four neighbours' ``U`` (0 where blocked) and blocked flags (1.0 where blocked)."""
+    t0, t1, t2, t3 = (neighbours[cell, 0], neighbours[cell, 1], neighbours[cell, 2],
+                      neighbours[cell, 3])
+    u0 = 0.0 if t0 == cell else values[t0] + entry_cost[t0]
+    u1 = 0.0 if t1 == cell else values[t1] + entry_cost[t1]
+    u2 = 0.0 if t2 == cell else values[t2] + entry_cost[t2]
+    u3 = 0.0 if t3 == cell else values[t3] + entry_cost[t3]
+    return (u0, u1, u2, u3, 1.0 if t0 == cell else 0.0, 1.0 if t1 == cell else 0.0,
+            1.0 if t2 == cell else 0.0, 1.0 if t3 == cell else 0.0)
+
+
+@numba.njit(**_JIT)
+def _solved_move(weights, stay_probability, entry_cost, cell, move, unit,
+                 around):  # pragma: no cover - compiled
+    """The self-loop-eliminated value of ``move`` in ``cell`` (inf if it never leaves)."""
+    u0, u1, u2, u3, b0, b1, b2, b3 = around
+    w0, w1, w2, w3 = weights[move, 0], weights[move, 1], weights[move, 2], weights[move, 3]
+    total = unit + w0 * u0 + w1 * u1 + w2 * u2 + w3 * u3
+    self_probability = stay_probability + w0 * b0 + w1 * b1 + w2 * b2 + w3 * b3
+    if self_probability >= 1.0:
+        return np.inf
+    return (total + self_probability * entry_cost[cell]) / (1.0 - self_probability)
+
+
+@numba.njit(**_JIT)
+def _backed_move(weights, stay_probability, entry_cost, values, cell, move, unit,
+                 around):  # pragma: no cover - compiled
+    """``Q(cell, move)``: one plain Bellman backup, no self-loop elimination."""
+    u0, u1, u2, u3, b0, b1, b2, b3 = around
+    w0, w1, w2, w3 = weights[move, 0], weights[move, 1], weights[move, 2], weights[move, 3]
+    here = values[cell] + entry_cost[cell]
+    self_probability = stay_probability + w0 * b0 + w1 * b1 + w2 * b2 + w3 * b3
+    return unit + w0 * u0 + w1 * u1 + w2 * u2 + w3 * u3 + self_probability * here
+
+
+@numba.njit(**_JIT)
+def _best_move(neighbours, weights, stay_probability, entry_cost, values,
+               cell):  # pragma: no cover - compiled
+    """The smallest self-loop-eliminated move value in ``cell``, and that move."""
+    around = _neighbourhood(neighbours, entry_cost, values, cell)
+    best, best_move = np.inf, 0
+    for move in range(4):
+        value = _solved_move(weights, stay_probability, entry_cost, cell, move, 1.0, around)
+        if value < best:
+            best, best_move = value, move
+    return best, best_move
+
+
+@numba.njit(**_JIT)
+def optimal_sweeps(neighbours, weights, stay_probability, entry_cost, order, values,
+                   tolerance, max_sweeps):  # pragma: no cover - compiled
+    """Gauss-Seidel sweeps of the optimal Bellman equation over ``order`` (destination excluded).
+
+    Sweeps alternate forward and backward through ``order`` until the largest change of
+    a sweep is below ``tolerance`` or ``max_sweeps`` were made; returns the sweep count.
+    """
+    count = order.shape[0]
+    for sweep in range(max_sweeps):
+        change = 0.0
+        for position in range(count):
+            cell = order[position] if sweep % 2 == 0 else order[count - 1 - position]
+            best, _ = _best_move(neighbours, weights, stay_probability, entry_cost, values,
+                                 cell)
+            change = max(change, abs(best - values[cell]))
+            values[cell] = best
+        if change < tolerance:
+            return sweep + 1
+    return max_sweeps
+
+
+@numba.njit(**_JIT)
+def bellman_residual(neighbours, weights, stay_probability, entry_cost, order, values,
+                     q_values):  # pragma: no cover - compiled
+    """Fill ``q_values[s, a]`` for the cells in ``order``; return ``max |min_a Q - V|``."""
+    residual = 0.0
+    for position in range(order.shape[0]):
+        cell = order[position]
+        around = _neighbourhood(neighbours, entry_cost, values, cell)
+        best = np.inf
+        for move in range(4):
+            q = _backed_move(weights, stay_probability, entry_cost, values, cell, move, 1.0,
+                             around)
+            q_values[cell, move] = q
+            best = min(best, q)
+        residual = max(residual, abs(best - values[cell]))
+    return residual
+
+
+@numba.njit(**_JIT)
+def level_correction(neighbours, weights, stay_probability, entry_cost, order, values,
+                     distances, diagonal, lower, upper, right_side):  # pragma: no cover
+    """Add to ``values`` the error correction that is constant on each BFS level.
+
+    Aggregation (Bertsekas and Castanon, "Adaptive aggregation methods for infinite
+    horizon dynamic programming", IEEE TAC 1989): for the greedy policy ``pi`` of
+    ``values`` the error ``e = V_pi - V`` solves ``(I - P_pi) e = T_pi V - V``.
+    Restricting ``e`` to a constant ``y[l]`` on each breadth-first level ``l`` and
+    summing the equations over a level gives a tridiagonal system (one move changes the
+    distance by at most one), with ``y[0] = 0`` at the destination. Gauss-Seidel removes
+    the rough part of the error fast but moves this smooth part by a few levels per
+    sweep. The four work arrays hold ``max distance + 1`` floats. Returns False (and
+    changes nothing) when the coarse system is singular.
+    """
+    diagonal[:] = 0.0
+    lower[:] = 0.0
+    upper[:] = 0.0
+    right_side[:] = 0.0
+    for position in range(order.shape[0]):
+        cell = order[position]
+        level = distances[cell]
+        around = _neighbourhood(neighbours, entry_cost, values, cell)
+        _, move = _best_move(neighbours, weights, stay_probability, entry_cost, values, cell)
+        backed = _backed_move(weights, stay_probability, entry_cost, values, cell, move, 1.0,
+                              around)
+        right_side[level] += backed - values[cell]
+        for direction in range(4):
+            step = distances[neighbours[cell, direction]] - level
+            if step < 0:
+                lower[level] -= weights[move, direction]
+            elif step > 0:
+                upper[level] -= weights[move, direction]
+    levels = diagonal.shape[0]
+    for level in range(1, levels):
+        diagonal[level] = -(lower[level] + upper[level])
+    # Thomas algorithm on levels 1..L; y[0] = 0 drops lower[1].
+    for level in range(2, levels):
+        if diagonal[level - 1] <= 1e-300:
+            return False
+        factor = lower[level] / diagonal[level - 1]
+        diagonal[level] -= factor * upper[level - 1]
+        right_side[level] -= factor * right_side[level - 1]
+    for level in range(levels - 1, 0, -1):
+        if diagonal[level] <= 1e-300:
+            return False
+        following = right_side[level + 1] if level + 1 < levels else 0.0
+        right_side[level] = (right_side[level] - upper[level] * following) / diagonal[level]
+    for position in range(order.shape[0]):
+        cell = order[position]
+        values[cell] += right_side[distances[cell]]
+    return True
+
+
+@numba.njit(**_JIT)
+def policy_order(neighbours, policy, destination, depth, order):  # pragma: no cover
+    """Order the cells by how many intended moves of ``policy`` lead them to the destination.
+
+    A good Gauss-Seidel order for evaluating a policy: the cells whose intended move
+    leads to the destination first. Fills ``depth`` (-1 for cells whose intended moves
+    never reach it) and ``order``: first the reached cells by depth, then the others with
+    an action. Returns how many cells ``order`` holds.
+    """
+    num_cells = policy.shape[0]
+    # Reverse the intended-move graph as a linked list of predecessors.
+    first = np.full(num_cells, -1, dtype=np.int64)
+    following = np.full(num_cells, -1, dtype=np.int64)
+    for cell in range(num_cells):
+        move = policy[cell]
+        if 0 <= move < 4 and cell != destination:
+            target = neighbours[cell, move]
+            if target != cell:
+                following[cell] = first[target]
+                first[target] = cell
+    depth[:] = -1
+    depth[destination] = 0
+    order[0] = destination
+    head, tail = 0, 1
+    while head < tail:
+        cell = order[head]
+        head += 1
+        predecessor = first[cell]
+        while predecessor >= 0:
+            depth[predecessor] = depth[cell] + 1
+            order[tail] = predecessor
+            tail += 1
+            predecessor = following[predecessor]
+    for cell in range(num_cells):
+        if depth[cell] < 0 and 0 <= policy[cell] < 4:
+            order[tail] = cell
+            tail += 1
+    return tail
+
+
+@numba.njit(**_JIT)
+def proper_cells(neighbours, weights, policy, destination, proper):  # pragma: no cover
+    """Mark the cells from which ``policy`` reaches the destination with probability 1.
+
+    ``A`` = cells with a positive-probability path to the destination (reverse search
+    from it); a cell is proper when it cannot reach any acting cell outside ``A``
+    (reverse search from those). Cells without an action are not proper; the
+    destination is.
+    """
+    num_cells = policy.shape[0]
+    # Reverse edges t -> s of every positive-probability move, as a CSR table.
+    counts = np.zeros(num_cells + 1, dtype=np.int64)
+    for cell in range(num_cells):
+        move = policy[cell]
+        if 0 <= move < 4 and cell != destination:
+            for direction in range(4):
+                target = neighbours[cell, direction]
+                if weights[move, direction] > 0.0 and target != cell:
+                    counts[target + 1] += 1
+    for cell in range(num_cells):
+        counts[cell + 1] += counts[cell]
+    sources = np.empty(counts[num_cells], dtype=np.int64)
+    filled = counts[:-1].copy()
+    for cell in range(num_cells):
+        move = policy[cell]
+        if 0 <= move < 4 and cell != destination:
+            for direction in range(4):
+                target = neighbours[cell, direction]
+                if weights[move, direction] > 0.0 and target != cell:
+                    sources[filled[target]] = cell
+                    filled[target] += 1
+    can_reach = np.zeros(num_cells, dtype=np.bool_)
+    queue = np.empty(num_cells, dtype=np.int64)
+    can_reach[destination] = True
+    queue[0] = destination
+    _reverse_search(counts, sources, queue, 0, 1, can_reach)
+    doomed = np.zeros(num_cells, dtype=np.bool_)
+    tail = 0
+    for cell in range(num_cells):
+        if not can_reach[cell] and 0 <= policy[cell] < 4:
+            doomed[cell] = True
+            queue[tail] = cell
+            tail += 1
+    _reverse_search(counts, sources, queue, 0, tail, doomed)
+    for cell in range(num_cells):
+        acting = (0 <= policy[cell] < 4) or cell == destination
+        proper[cell] = acting and can_reach[cell] and not doomed[cell]
+
+
+@numba.njit(**_JIT)
+def _reverse_search(counts, sources, queue, head, tail, marked):  # pragma: no cover
+    """Mark every cell with a path into the queued cells; returns the queue's end."""
+    while head < tail:
+        cell = queue[head]
+        head += 1
+        for index in range(counts[cell], counts[cell + 1]):
+            source = sources[index]
+            if not marked[source]:
+                marked[source] = True
+                queue[tail] = source
+                tail += 1
+    return tail
+
+
+@numba.njit(**_JIT)
+def policy_sweeps(neighbours, weights, stay_probability, entry_cost, order, values, policy,
+                  tolerance, max_sweeps):  # pragma: no cover - compiled
+    """Gauss-Seidel sweeps of ``x(s) = sum_s' P(s'|s, pi(s)) (c(s') + x(s'))`` over ``order``.
+
+    Alternates sweep direction; stops when a sweep's largest change is below
+    ``tolerance``; returns the sweep count. ``values`` must be 0 at the destination.
+    """
+    count = order.shape[0]
+    for sweep in range(max_sweeps):
+        change = 0.0
+        for position in range(count):
+            cell = order[position] if sweep % 2 == 0 else order[count - 1 - position]
+            around = _neighbourhood(neighbours, entry_cost, values, cell)
+            value = _solved_move(weights, stay_probability, entry_cost, cell, policy[cell],
+                                 0.0, around)
+            change = max(change, abs(value - values[cell]))
+            values[cell] = value
+        if change < tolerance:
+            return sweep + 1
+    return max_sweeps
+
+
+@numba.njit(**_JIT)
+def policy_residual(neighbours, weights, stay_probability, entry_cost, order, values,
+                    policy):  # pragma: no cover - compiled
+    """``max |T_pi x - x|`` over ``order`` for the per-entry cost ``entry_cost``."""
+    residual = 0.0
+    for position in range(order.shape[0]):
+        cell = order[position]
+        around = _neighbourhood(neighbours, entry_cost, values, cell)
+        backed = _backed_move(weights, stay_probability, entry_cost, values, cell,
+                              policy[cell], 0.0, around)
+        residual = max(residual, abs(backed - values[cell]))
+    return residual
+
+
+@numba.njit(**_JIT)
+def reach_within(neighbours, weights, stay_probability, policy, destination, start, steps,
+                 negligible, mass, spare):  # pragma: no cover - compiled
+    """Probability of reaching ``destination`` within ``steps`` steps from ``start``.
+
+    Pushes the state distribution forward over the cells that hold mass (an active
+    list), dropping masses below ``negligible``. Returns ``(probability, dropped)``: the
+    exact answer lies in ``[probability, probability + dropped]``. ``mass`` and
+    ``spare`` are zeroed work arrays of ``num_cells`` floats.
+    """
+    num_cells = policy.shape[0]
+    if start == destination:
+        return 1.0, 0.0
+    active = np.empty(num_cells, dtype=np.int64)
+    following = np.empty(num_cells, dtype=np.int64)
+    listed = np.zeros(num_cells, dtype=np.bool_)
+    arrived, dropped = 0.0, 0.0
+    mass[start] = 1.0
+    active[0] = start
+    count = 1
+    for _ in range(steps):
+        next_count = 0
+        for position in range(count):
+            cell = active[position]
+            weight = mass[cell]
+            mass[cell] = 0.0
+            move = policy[cell]
+            for direction in range(5):
+                if direction < 4:
+                    probability = weights[move, direction]
+                    target = neighbours[cell, direction]
+                else:
+                    probability, target = stay_probability, cell
+                if probability == 0.0:
+                    continue
+                if target == destination:
+                    arrived += probability * weight
+                    continue
+                spare[target] += probability * weight
+                if not listed[target]:
+                    listed[target] = True
+                    following[next_count] = target
+                    next_count += 1
+        count = 0
+        for position in range(next_count):
+            cell = following[position]
+            listed[cell] = False
+            if spare[cell] < negligible:
+                dropped += spare[cell]
+                spare[cell] = 0.0
+            else:
+                active[count] = cell
+                count += 1
+        mass, spare = spare, mass
+        if count == 0:
+            break
+    for position in range(count):
+        mass[active[position]] = 0.0
+    return arrived, dropped
