@@ -13,7 +13,7 @@ import functools
 import re
 
 from explanation.corpus import RouteContext, base_form, find_corpus, route_context
-from explanation.explain import Coverage, walk
+from explanation.explain import Coverage, WalkStep, walk
 from explanation.preference import Corpus
 from planning import Action, Plan
 
@@ -41,42 +41,61 @@ def _place_key(text: str) -> str:
     return text[4:] if text.startswith("the ") else text
 
 
+def _add_place(index: dict[str, list[int]], phrase: str, cell: int) -> None:
+    cells = index.setdefault(_place_key(phrase), [])
+    if cell not in cells:
+        cells.append(cell)
+
+
 class PhraseBook:
     """Every way the three corpora word the states and actions of one plan.
+
+    The contingency walk (headings off the route) and the index of place phrases are built
+    on first use, so a question about "grid 12" on a large map stays cheap.
 
     Attributes:
         plan: the plan.
         context: its route context.
-        headings: cell -> the heading on arriving there, for every state of the
-            contingency walk (route first).
-        off_route: cells of that walk reached only by slipping.
     """
 
     def __init__(self, plan: Plan) -> None:
         self.plan = plan
         self.context: RouteContext = route_context(plan)
-        steps = walk(plan, Coverage.CONTINGENCY)
-        self.order = [step.cell for step in steps]
-        self.headings = {step.cell: step.heading for step in steps}
-        self.off_route = {step.cell for step in steps if step.off_route}
-        self._places: dict[str, list[int]] = {}
-        grid_map = plan.mdp.grid_map
+
+    @functools.cached_property
+    def _walk(self) -> tuple[WalkStep, ...]:
+        return walk(self.plan, Coverage.CONTINGENCY)
+
+    @functools.cached_property
+    def order(self) -> list[int]:
+        """Every state of the contingency walk, the route first."""
+        return [step.cell for step in self._walk]
+
+    @functools.cached_property
+    def off_route(self) -> frozenset[int]:
+        """The states of the contingency walk reached only by slipping."""
+        return frozenset(step.cell for step in self._walk if step.off_route)
+
+    @functools.cached_property
+    def _headings(self) -> dict[int, Action | None]:
+        return {step.cell: step.heading for step in self._walk}
+
+    @functools.cached_property
+    def _places(self) -> dict[str, list[int]]:
+        index: dict[str, list[int]] = {}
+        grid_map = self.plan.mdp.grid_map
         for cell in self.order:
-            action = plan.action(cell)
+            action = self.plan.action(cell)
             for vocabulary in _VOCABULARIES:
-                place = vocabulary.place_words(self.context, cell, action,
-                                               self.headings[cell], cell in self.off_route)
-                self._add_place(place, cell)
+                place = vocabulary.place_words(self.context, cell, action, self.heading(cell),
+                                               cell in self.off_route)
+                _add_place(index, place, cell)
             name = grid_map.place_name(cell)
             if name is not None:
-                self._add_place(name, cell)
+                _add_place(index, name, cell)
         for cell in grid_map.names:  # named places the walk never reaches
-            self._add_place(grid_map.names[cell], cell)
-
-    def _add_place(self, phrase: str, cell: int) -> None:
-        cells = self._places.setdefault(_place_key(phrase), [])
-        if cell not in cells:
-            cells.append(cell)
+            _add_place(index, grid_map.names[cell], cell)
+        return index
 
     def cells(self, phrase: str) -> list[int]:
         """The cells ``phrase`` names, route order first; [] when it names none.
@@ -92,7 +111,10 @@ class PhraseBook:
 
     def heading(self, cell: int) -> Action | None:
         """The robot's heading on arriving in ``cell`` (None at the start or off every walk)."""
-        return self.headings.get(int(cell))
+        cell = int(cell)
+        if self.context.is_on_route(cell):
+            return self.context.route_heading(cell)
+        return self._headings.get(cell)
 
     def words(self, cell: int, corpus: Corpus, action: Action | None = None) -> tuple[str, str]:
         """The (action, place) phrases of ``corpus`` for ``action`` (default: the plan's)."""
@@ -125,7 +147,9 @@ class PhraseBook:
 
     def is_action_phrase(self, phrase: str) -> bool:
         """Whether ``phrase`` names an action in at least one state the walk reaches."""
-        return any(self.actions(cell, phrase) for cell in self.order)
+        route = [step.cell for step in self.context.route]
+        return (any(self.actions(cell, phrase) for cell in route)
+                or any(self.actions(cell, phrase) for cell in self.order))
 
 
 @functools.lru_cache(maxsize=16)

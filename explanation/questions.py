@@ -322,9 +322,11 @@ def questions(plan: Plan, preference: Preference) -> list[str]:
         offer(f"Why does the robot {base_form(action_words)} rather than {foil_words} "
               f"{place_words}?")
     offer(f"When does the robot {base_form(action_words)}?")
-    off_route = [c for c in book.order if c in book.off_route]
-    if off_route:
-        offer(f"What does the robot do in grid {off_route[0]}?")
+    slipped_into = [next_cell for step in book.context.route[:-1]
+                    for next_cell in plan.mdp.successor_distribution(step.cell, step.action)
+                    if not book.context.is_on_route(next_cell)]
+    if slipped_into:
+        offer(f"What does the robot do in grid {slipped_into[0]}?")
     plain = [step.cell for step in book.context.route[1:-1]
              if plan.mdp.grid_map.place_name(step.cell) is None]
     if plain:
