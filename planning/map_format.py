@@ -320,64 +320,66 @@ def _parse_layout(layout: str, offset: int | None, locator: _Locator) -> np.ndar
     return kinds
 
 
-def _check_cell(value: object, kinds: np.ndarray, what: str, offset: int | None,
-                locator: _Locator) -> int:
-    """``value`` as a free cell id of ``kinds``, else a MapError at ``offset``."""
+def _cell_problem(value: object, kinds: np.ndarray) -> str | None:
+    """What is wrong with ``value`` as a free cell id of ``kinds``, or None."""
     rows, cols = kinds.shape
     if isinstance(value, bool) or not isinstance(value, int):
-        raise locator.error(f"{what}: cell ids are whole numbers from 0 to {kinds.size - 1}, "
-                            f"got {_describe(value)}", offset)
+        return f"cell ids are whole numbers from 0 to {kinds.size - 1}, got {_describe(value)}"
     if not 0 <= value < kinds.size:
-        raise locator.error(f"{what}: cell {value} is not on this {rows}x{cols} map (cells 0 "
-                            f"to {kinds.size - 1})", offset)
+        return f"cell {value} is not on this {rows}x{cols} map (cells 0 to {kinds.size - 1})"
     if kinds.flat[value] == CellKind.OBSTACLE:
         row, col = divmod(value, cols)
-        raise locator.error(f"{what}: cell {value} (row {row + 1}, column {col + 1}) is an "
-                            "obstacle; only free cells can be named", offset)
-    return value
+        return (f"cell {value} (row {row + 1}, column {col + 1}) is an obstacle; only free "
+                "cells can be named")
+    return None
 
 
+# Positions are looked up only for an error: a region may list a million cells.
 def _parse_regions(table: dict, kinds: np.ndarray, locator: _Locator) -> dict:
     """The ``[regions]`` table: region name -> tuple of free cell ids, without repeats."""
     regions = {}
     for name, cells in table.items():
-        key = locator.key_offset(name, "regions")
         if not name.strip():
-            raise locator.error("a region needs a name, got an empty one", key)
-        value = locator.value_offset(key)
+            raise locator.error("a region needs a name, got an empty one",
+                                locator.key_offset(name, "regions"))
         if not isinstance(cells, list):
             raise locator.error(f"region '{name}' must be an array of cell ids such as "
-                                f"[0, 1, 2], got {_describe(cells)}", value)
+                                f"[0, 1, 2], got {_describe(cells)}",
+                                locator.value_offset(locator.key_offset(name, "regions")))
         seen: set[int] = set()
         for index, cell in enumerate(cells):
-            offset = locator.item_offset(value, index)
-            cell_id = _check_cell(cell, kinds, f"region '{name}'", offset, locator)
-            if cell_id in seen:
-                raise locator.error(f"region '{name}': cell {cell_id} is listed twice", offset)
-            seen.add(cell_id)
+            problem = _cell_problem(cell, kinds) or (
+                f"cell {cell} is listed twice" if cell in seen else None)
+            if problem:
+                value = locator.value_offset(locator.key_offset(name, "regions"))
+                raise locator.error(f"region '{name}': {problem}",
+                                    locator.item_offset(value, index))
+            seen.add(cell)
         regions[name] = tuple(cells)
     return regions
 
 
 def _parse_names(table: dict, kinds: np.ndarray, locator: _Locator) -> dict:
     """The ``[names]`` table: cell id -> place name; names are unique."""
-    names: dict[int, str] = {}
+    cells_by_place: dict[str, int] = {}
     for key, place in table.items():
-        offset = locator.key_offset(key, "names")
         if re.fullmatch(r"[0-9]+", key) is None:
             raise locator.error(f"names: keys are cell ids such as \"12\", got '{key}'",
-                                offset)
-        cell = _check_cell(int(key), kinds, f"names '{key}'", offset, locator)
+                                locator.key_offset(key, "names"))
+        problem = _cell_problem(int(key), kinds) or (
+            f"cell {int(key)} is already named" if int(key) in cells_by_place.values() else None)
+        if problem:
+            raise locator.error(f"names '{key}': {problem}", locator.key_offset(key, "names"))
         if not isinstance(place, str) or not place.strip():
-            raise locator.error(f"names: the name of cell {key} must be a non-empty string, "
-                                f"got {_describe(place)}", locator.value_offset(offset))
-        place = place.strip()
-        if place in names.values():
-            other = next(c for c, p in names.items() if p == place)
-            raise locator.error(f"names: '{place}' already names cell {other}; each place "
-                                "name must be unique", locator.value_offset(offset))
-        names[cell] = place
-    return names
+            problem = f"the name of cell {key} must be a non-empty string, got {_describe(place)}"
+        elif place.strip() in cells_by_place:
+            problem = (f"'{place.strip()}' already names cell {cells_by_place[place.strip()]}; "
+                       "each place name must be unique")
+        if problem:
+            raise locator.error(f"names: {problem}",
+                                locator.value_offset(locator.key_offset(key, "names")))
+        cells_by_place[place.strip()] = int(key)
+    return {cell: place for place, cell in cells_by_place.items()}
 
 
 # -- formatting ---------------------------------------------------------------------------

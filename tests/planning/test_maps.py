@@ -168,6 +168,8 @@ TABLE_ERRORS = {
                           "names '3': cell 3 (row 2, column 1) is an obstacle"),
     "name-missing-cell": ('[names]\n"1" = "the hall"\n  "60" = "the moon"', 7, 3,
                           "names '60': cell 60 is not on this 2x3 map"),
+    "name-cell-twice": ('[names]\n"1" = "the hall"\n"01" = "the hallway"', 7, 1,
+                        "names '01': cell 1 is already named"),
     "name-bad-key": ('[names]\nkitchen = "the kitchen"', 6, 1,
                      "names: keys are cell ids such as \"12\", got 'kitchen'"),
     "name-not-string": ('[names]\n"1" = 5', 6, 7,
