@@ -64,6 +64,8 @@ ROUTE = (0.46, 0.22, 0.86, 1.0)
 TRAIL = (0, 150, 136)
 #: Route geometry: line width, arrowhead size (metres) and height above the floor.
 _ROUTE_WIDTH, _ARROW_SIZE, _ROUTE_Z = 0.07, 0.24, 0.006
+#: Smallest scale of the text (header, legend, caption) relative to a 480-pixel frame.
+_MIN_TEXT_SCALE = 0.75
 #: Smallest cell, in pixels, that gets its id written on it, and an arrowhead on the route.
 _MIN_LABELLED_CELL = 30
 _MIN_ARROW_CELL = 20
@@ -246,6 +248,13 @@ class Renderer:
     cell numbers) and draws the legend. Each ``capture`` then costs one
     ``getCameraImage`` plus a few cached pastes and the trail's polyline.
 
+    Attributes:
+        width, height: the frame's size in pixels.
+        view_top, legend_top, caption_top: the first pixel row of the map view, the legend
+            and the caption band (the header starts at row 0; the band ends the frame).
+        camera: the map view's ``Camera`` (use ``camera.project`` to place things).
+        route_bodies: the bodies of the route geometry added to the scene's client.
+
     Example:
         >>> renderer = Renderer(scene, [cell for cell, _ in route], width=480)
         >>> frame = renderer.capture(robot.pose[:2], trail, "The robot moves east in grid 20.",
@@ -281,7 +290,8 @@ class Renderer:
             scene.client, route_mesh(scene, route_cells, route_width, arrow_size), ROUTE,
             _ROUTE_Z)
         self.title = title if title is not None else f"{scene.grid_map.name or 'grid'} map"
-        scale = width / 480
+        # Text shrinks with the frame but stays readable: at least 3/4 of its 480-pixel size.
+        scale = max(width / 480, _MIN_TEXT_SCALE)
         self._header_font = _font(round(15 * scale))
         self._legend_font = _font(round(12 * scale))
         self._caption_size = round(16 * scale)
@@ -289,10 +299,10 @@ class Renderer:
         self._legend = self._draw_legend(scale)
         self._caption_height = round(CAPTION_LINES * 1.3 * self._caption_size + 20 * scale)
         self._trail_width = max(2, round(3 * scale))
-        self._view_top = self._header_height
-        self._legend_top = self._view_top + self.camera.height
-        self._caption_top = self._legend_top + self._legend.height
-        self.height = self._caption_top + self._caption_height
+        self.view_top = self._header_height
+        self.legend_top = self.view_top + self.camera.height
+        self.caption_top = self.legend_top + self._legend.height
+        self.height = self.caption_top + self._caption_height
         self.width = width
         self._overlay = self._draw_overlay()
         self._headers: dict[str, Image.Image] = {}
@@ -342,9 +352,9 @@ class Renderer:
         view.paste(self._overlay, (0, 0), self._overlay)
         self._draw_trail(view, robot_xy, trail)
         frame.paste(self._header(step_label), (0, 0))
-        frame.paste(view, (0, self._view_top))
-        frame.paste(self._legend, (0, self._legend_top))
-        frame.paste(self._caption(caption), (0, self._caption_top))
+        frame.paste(view, (0, self.view_top))
+        frame.paste(self._legend, (0, self.legend_top))
+        frame.paste(self._caption(caption), (0, self.caption_top))
         return np.asarray(frame)
 
     def _draw_trail(self, view: Image.Image, robot_xy: Sequence[float],
