@@ -113,20 +113,25 @@ class GridMap:
                 raise MapError(f"a map has exactly one {kind.name.lower()}, this one has "
                                f"{len(cells)}", self.source)
             object.__setattr__(self, attribute, int(cells[0]))
-        regions = {str(name): tuple(sorted({self._checked_cell(c, f"region '{name}'")
-                                            for c in cells}))
+        regions = {str(name): self._free_cells(cells, f"region '{name}'")
                    for name, cells in self.regions.items()}
         object.__setattr__(self, "regions", MappingProxyType(regions))
-        names = {self._checked_cell(cell, "names"): str(place)
-                 for cell, place in self.names.items()}
+        cells = self._free_cells(self.names, "names")  # checked; the order is the map's
+        names = {int(cell): str(place) for cell, place in self.names.items()}
+        if len(names) != len(cells):
+            raise MapError("names: a cell is named twice", self.source)
         object.__setattr__(self, "names", MappingProxyType(names))
 
-    def _checked_cell(self, cell: object, what: str) -> int:
-        """``cell`` as an int after checking that it is a free cell of this map."""
-        if not self.is_free(int(cell)):  # type: ignore[call-overload]
-            raise MapError(f"{what}: cell {cell} is not a free cell of this "
+    def _free_cells(self, cells: object, what: str) -> tuple[int, ...]:
+        """``cells`` as sorted distinct ints, after checking they are free cells (vectorised)."""
+        ids = np.array([int(cell) for cell in cells], dtype=np.int64)  # type: ignore[attr-defined]
+        on_map = (ids >= 0) & (ids < self.num_cells)
+        free = np.zeros(len(ids), dtype=bool)
+        free[on_map] = self.kinds.ravel()[ids[on_map]] != CellKind.OBSTACLE
+        if not free.all():
+            raise MapError(f"{what}: cell {int(ids[~free][0])} is not a free cell of this "
                            f"{self.num_rows}x{self.num_cols} map", self.source)
-        return int(cell)  # type: ignore[call-overload]
+        return tuple(np.unique(ids).tolist())
 
     def __eq__(self, other: object) -> bool:
         if not isinstance(other, GridMap):

@@ -44,6 +44,7 @@ __all__ = ["format_map", "parse_map"]
 _KNOWN_KEYS = ("name", "description", "layout", "regions", "names")
 _LEGEND = ". corridor, x crowded, # obstacle, S start, D destination, L landmark"
 _UNKNOWN_CODE = 255
+_OBSTACLE = int(CellKind.OBSTACLE)
 # Byte -> kind code, to read a whole layout in one vectorised lookup.
 _CODE_OF_BYTE = np.full(256, _UNKNOWN_CODE, dtype=np.uint8)
 for _kind in CellKind:
@@ -334,7 +335,20 @@ def _cell_problem(value: object, kinds: np.ndarray) -> str | None:
     return None
 
 
-# Positions are looked up only for an error: a region may list a million cells.
+def _are_distinct_free_cells(cells: list, kinds: np.ndarray) -> bool:
+    """Whether ``cells`` are distinct free cell ids of ``kinds`` (vectorised)."""
+    if not all(type(cell) is int for cell in cells):  # not bool, not float
+        return False
+    try:
+        ids = np.array(cells, dtype=np.int64)
+    except OverflowError:  # beyond 64 bits: certainly not on the map
+        return False
+    on_map = (ids >= 0) & (ids < kinds.size)
+    return bool(on_map.all() and (kinds.ravel()[ids] != _OBSTACLE).all()
+                and np.unique(ids).size == ids.size)
+
+
+# Positions are looked up only for an error: a region may list many cells.
 def _parse_regions(table: dict, kinds: np.ndarray, locator: _Locator) -> dict:
     """The ``[regions]`` table: region name -> tuple of free cell ids, without repeats."""
     regions = {}
@@ -346,7 +360,10 @@ def _parse_regions(table: dict, kinds: np.ndarray, locator: _Locator) -> dict:
             raise locator.error(f"region '{name}' must be an array of cell ids such as "
                                 f"[0, 1, 2], got {_describe(cells)}",
                                 locator.value_offset(locator.key_offset(name, "regions")))
-        seen: set[int] = set()
+        if _are_distinct_free_cells(cells, kinds):
+            regions[name] = tuple(cells)
+            continue
+        seen: set[int] = set()  # something is wrong: find the first problem, item by item
         for index, cell in enumerate(cells):
             problem = _cell_problem(cell, kinds) or (
                 f"cell {cell} is listed twice" if cell in seen else None)
