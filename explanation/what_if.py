@@ -5,13 +5,19 @@ from __future__ import annotations
 from explanation.answers import join_words
 from explanation.contrast import policy_expectations
 from explanation.corpus import route_context
+from explanation.explain import Coverage, walk
 from planning import CellKind, GridMDP, Plan, UnreachableDestinationError, solve
 
 __all__ = ["blocked_answer"]
 
 
+_LISTED_CELLS = 6  # longer stretches of route are summarised by their ends
+
+
 def _grids(cells: list[int]) -> str:
-    """Cells in prose: "grid 13", "grids 13, 8 and 9"."""
+    """Cells in prose: "grid 13", "grids 13, 8 and 9", "16 cells, from grid 125 to grid 12"."""
+    if len(cells) > _LISTED_CELLS:
+        return f"{len(cells)} cells, from grid {cells[0]} to grid {cells[-1]}"
     return ("grid " if len(cells) == 1 else "grids ") + join_words([str(c) for c in cells])
 
 
@@ -24,6 +30,8 @@ def blocked_answer(plan: Plan, cell: int) -> tuple[str, dict]:
     """
     grid_map = plan.mdp.grid_map
     kind = grid_map.kind(cell)
+    name = grid_map.place_name(cell)
+    where = f"{name} (grid {cell})" if name else f"grid {cell}"
     details: dict = {"cell": int(cell)}
     if kind in (CellKind.START, CellKind.DESTINATION):
         role = kind.name.lower()
@@ -40,18 +48,25 @@ def blocked_answer(plan: Plan, cell: int) -> tuple[str, dict]:
     try:
         new_plan = solve(mdp, plan.objective, plan.crowd_weight)
     except UnreachableDestinationError:
-        return (f"If grid {cell} were blocked, the robot could not reach the destination from "
+        return (f"If {where} were blocked, the robot could not reach the destination from "
                 "the start: the obstacles would cut it off.", {**details, "reachable": False})
     new_route = [step.cell for step in route_context(new_plan).route]
     new_steps, new_crowded = (float(values[grid_map.start])
                               for values in policy_expectations(new_plan))
     details.update(reachable=True, new_route=new_route, new_expected_steps=new_steps,
                    new_expected_crowded=new_crowded)
-    averages = (f"on average it would take {new_steps:.2f} steps instead of {steps:.2f}, and "
-                f"{new_crowded:.2f} crowded entries instead of {crowded:.2f}")
+    if f"{new_steps:.2f} {new_crowded:.2f}" == f"{steps:.2f} {crowded:.2f}":
+        averages = (f"on average it would still take about {steps:.2f} steps and "
+                    f"{crowded:.2f} crowded entries")
+    else:
+        averages = (f"on average it would take {new_steps:.2f} steps instead of {steps:.2f}, "
+                    f"and {new_crowded:.2f} crowded entries instead of {crowded:.2f}")
     if new_route == old_route:
-        return (f"If grid {cell} were blocked, the route would stay the same "
-                f"({len(old_route) - 1} steps), but {averages}, since the robot could no "
+        if cell not in {step.cell for step in walk(plan, Coverage.CONTINGENCY)}:
+            return (f"If {where} were blocked, nothing would change: the plan never takes the "
+                    "robot there, not even by slipping.", details)
+        return (f"If {where} were blocked, the route would stay the same "
+                f"({len(old_route) - 1} steps), and {averages}, as the robot could no "
                 f"longer slip into grid {cell}.", details)
     dropped = [c for c in old_route if c not in new_route]
     added = [c for c in new_route if c not in old_route]
@@ -61,5 +76,5 @@ def blocked_answer(plan: Plan, cell: int) -> tuple[str, dict]:
     old_length, new_length = len(old_route) - 1, len(new_route) - 1
     length = (f"still {new_length} steps" if new_length == old_length
               else f"{new_length} steps instead of {old_length}")
-    return (f"If grid {cell} were blocked, {change}: {length}. "
+    return (f"If {where} were blocked, {change}: {length}. "
             f"{averages[0].upper()}{averages[1:]}.", details)

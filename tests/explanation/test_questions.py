@@ -169,7 +169,15 @@ def test_what_if_blocked(shortest_plan, safest_plan):
     assert result.details["new_route"] == [20, 21, 22, 17, 12, 11, 6, 1, 2, 3, 4]
     same = answer("What if grid 18 were blocked?", safest_plan, Preference(Objective.SAFEST))
     assert same.text.startswith("If grid 18 were blocked, the route would stay the same (10 "
-                                "steps), but on average")
+                                "steps), and on average it would take")
+    office = load_map("office")
+    office_plan = solve(GridMDP(office), Objective.SAFEST)
+    named = answer("what if the coffee bar were blocked", office_plan,
+                   Preference(Objective.SAFEST, corpus=Corpus.LANDMARK))
+    assert named.text == ("If the coffee bar (grid 40) were blocked, the route would stay the "
+                          "same (16 steps), and on average it would still take about 21.43 "
+                          "steps and 0.08 crowded entries, as the robot could no longer slip "
+                          "into grid 40.")
     cut = answer("What if grid 21 were blocked?", shortest_plan, Preference())
     assert cut.text == ("If grid 21 were blocked, the robot could not reach the destination "
                         "from the start: the obstacles would cut it off.")
@@ -240,3 +248,13 @@ def test_every_listed_question_is_answered(name, objective, corpus):
         assert result.kind is not QuestionKind.WHY
         assert result.text and "None" not in result.text
         json.dumps(result.details, allow_nan=False)
+
+
+def test_what_if_a_cell_the_plan_never_reaches(paper_map):
+    from planning import TransitionModel
+
+    certain = solve(GridMDP(paper_map, TransitionModel(success_probability=1.0)),
+                    Objective.SHORTEST)
+    result = answer("What if grid 15 were blocked?", certain, Preference())
+    assert result.text == ("If grid 15 were blocked, nothing would change: the plan never "
+                           "takes the robot there, not even by slipping.")
