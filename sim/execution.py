@@ -136,7 +136,8 @@ class ExecutionResult:
         reached_destination: whether the run ended with ``stop`` at the destination.
         simulated_time: simulated seconds of the whole run.
         physics_seconds: wall-clock seconds the physics loop took (not in the trace).
-        frame_count: frames in ``run.gif`` (0 without a GIF).
+        frame_count: frames rendered for ``run.gif`` (0 without a GIF); the file may hold
+            fewer, as identical consecutive frames are merged into one longer frame.
         files: name -> path of every file written.
     """
 
@@ -353,7 +354,8 @@ def execute_plan(plan: Plan, preference: Preference, out_dir: str | Path | None,
         if folder is not None and recorder is not None:
             frames = list(_captioned_frames(simulation, plan, recorder.samples, narration,
                                             progress, render_options))
-            frame_count = write_gif(folder / "run.gif", frames, fps=1.0 / frame_interval).frames
+            write_gif(folder / "run.gif", frames, fps=1.0 / frame_interval)
+            frame_count = len(frames)
             files["run.gif"] = folder / "run.gif"
     if folder is not None:
         atomic_write_json(folder / "trace.json", trace_document(plan, seed, steps, time_step))

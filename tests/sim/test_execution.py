@@ -157,7 +157,7 @@ def test_gif_decodes_with_the_frames_and_captions_of_the_run(shortest_plan, tmp_
     result = execute_plan(shortest_plan, Preference(), tmp_path, SEED, gif=True, width=240)
     assert result.files["run.gif"] == tmp_path / "run.gif"
     with Image.open(tmp_path / "run.gif") as gif:
-        assert gif.n_frames == result.frame_count > 50
+        assert 50 < gif.n_frames <= result.frame_count  # still frames are merged
         assert gif.size[0] == 240
         durations, bands = [], []
         for index in range(gif.n_frames):
@@ -167,6 +167,8 @@ def test_gif_decodes_with_the_frames_and_captions_of_the_run(shortest_plan, tmp_
                 frame = gif.convert("RGB")
                 bands.append(frame.crop((0, frame.height - 30, frame.width, frame.height)))
     # Real time at 5 frames per simulated second, the last frame held 2 s longer.
-    assert sum(durations) / 1000 == pytest.approx(result.simulated_time + 2.0, abs=0.25)
+    assert sum(durations) / 1000 == pytest.approx(result.frame_count * 0.2 + 2.0)
+    ticks = round(result.simulated_time * 120)  # 120 Hz physics, a frame every 24 ticks
+    assert result.frame_count == ticks // 24 + 1
     # The caption band changes with the narration: the first move, then the stop.
     assert bands[0].tobytes() != bands[1].tobytes()
