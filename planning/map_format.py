@@ -29,6 +29,7 @@ from __future__ import annotations
 
 import datetime
 import difflib
+import functools
 import json
 import re
 import tomllib
@@ -64,8 +65,12 @@ class _Locator:
     def __init__(self, text: str, source: str) -> None:
         self.text = text
         self.source = source
-        self.line_starts = np.array([0] + [m.end() for m in re.finditer("\n", text)])
         self.layout_span = (0, 0)  # the layout's body, where no key is searched
+
+    @functools.cached_property
+    def line_starts(self) -> np.ndarray:
+        """Offset of the first character of each line (computed for the first error only)."""
+        return np.array([0] + [match.end() for match in re.finditer("\n", self.text)])
 
     def position(self, offset: int) -> tuple[int, int]:
         """1-based (line, column) of the character at ``offset``."""
