@@ -1,0 +1,202 @@
+"""``navexplain chat``: driven through a pipe and through a pseudo-terminal."""
+
+import json
+import os
+import pty
+import select
+import signal
+import subprocess
+import sys
+import time
+
+import pytest
+
+from sim.cli import main
+
+pytestmark = pytest.mark.skipif(sys.platform == "win32", reason="pseudo-terminals are POSIX")
+
+NOT_FINALIZED = "nothing was finalized, executed or written\n"
+
+
+def chat(stdin, *arguments, cwd=None):
+    return subprocess.run([sys.executable, "-m", "sim", "chat", *arguments], input=stdin,
+                          capture_output=True, text=True, timeout=60, cwd=cwd)
+
+
+def test_a_whole_dialogue_through_a_pipe(tmp_path):
+    replies = ["1",                    # shortest
+               "3",                    # segment:landmark-destination
+               "",                     # the default: all
+               "concrete",
+               "1",                    # the paper's question, from the list
+               "",                     # no more questions
+               "yes", "objective=safest", "yes",
+               "done", "no"]
+    completed = chat("\n".join(replies) + "\n", "paper", "--out", str(tmp_path),
+                     "--no-execute")
+    assert completed.returncode == 0, completed.stderr
+    out = completed.stdout
+    assert ("Explanation:\n"
+            "  1. The robot moves east in grid 12.\n"
+            "  2. The robot moves north in grid 13.\n"
+            "  3. The robot moves east in grid 8.\n"
+            "  4. The robot moves north in grid 9.\n"
+            "  5. The robot stops in grid 4.\n") in out
+    assert ("> 1\nThe robot moves east in grid 12, because it is part of the optimal robotic "
+            "plan to achieve the shortest route, while taking a different action in grid 12 "
+            "cannot guarantee the shortest route.") in out
+    assert ("> objective=safest\nYou changed the objective from shortest to safest. Do you want "
+            "to re-plan for the new objective? (yes/no)\n") in out
+    assert out.endswith("The plan is final: the safest route, 20 -> 21 -> 22 -> 17 -> 12 -> 11 "
+                        "-> 6 -> 1 -> 2 -> 3 -> 4. The robot will now execute it.\n\n"
+                        f"Wrote {tmp_path / 'transcript.json'}\n")
+    transcript = json.loads((tmp_path / "transcript.json").read_text())
+    assert [message["text"] for message in transcript["messages"]
+            if message["role"] == "user"] == replies
+    assert [update["conflict"] for update in transcript["updates"]] == ["hard"]
+    assert transcript["command"] == "chat"
+
+
+def test_flags_fill_the_preference_and_skip_its_menus(tmp_path):
+    completed = chat("no\n", "paper", "--objective", "safest", "--specificity", "critical",
+                     "--corpus", "landmark", "--locality", "global", "--out", str(tmp_path),
+                     "--no-execute")
+    assert completed.returncode == 1  # "no" is not a question: no more questions; then EOF
+    assert completed.stdout.startswith(
+        "Hello. I plan the robot's route on the map 'paper' (5x5) from the start (grid 20) to "
+        "the destination (grid 4) and explain it the way you prefer.\n\n"
+        "Your preference: (safest, global, critical, landmark).\n\n")
+    assert ("Explanation:\n"
+            "  1. The robot moves along the corridor in the start.\n"
+            "  2. The robot moves along the corridor in the landmark.\n"
+            "  3. The robot stops in the destination.\n") in completed.stdout
+
+
+def test_some_flags_leave_the_other_elements_to_the_menus(tmp_path):
+    completed = chat("\n", "paper", "--objective", "safest", "--locality", "global",
+                     "--corpus", "landmark", "--out", str(tmp_path), "--no-execute")
+    assert "How much detail do you want?" in completed.stdout
+    assert "What should the robot's route optimise?" not in completed.stdout
+
+
+def test_end_of_input_finalizes_nothing(tmp_path):
+    completed = chat("1\n", "paper", "--out", str(tmp_path / "run"), "--no-execute")
+    assert completed.returncode == 1
+    assert completed.stderr == ("navexplain: end of input before the plan was final; "
+                                + NOT_FINALIZED)
+    assert not (tmp_path / "run").exists()
+
+
+def test_unknown_replies_are_asked_again(tmp_path):
+    completed = chat("fastest\n", "paper", "--out", str(tmp_path), "--no-execute")
+    assert ("> fastest\nSorry, I did not understand 'fastest'; reply with a number from 1 to 3 "
+            "or one of: shortest, safest, balanced.\n\nWhat should the robot's route "
+            "optimise?\n") in completed.stdout
+
+
+def test_a_bad_flag_is_one_line_and_exit_2(tmp_path, capsys):
+    assert main(["chat", "paper", "--locality", "region:highways", "--out", str(tmp_path)]) == 2
+    assert capsys.readouterr().err.startswith("navexplain: error: --locality: unknown region "
+                                              "'highways'; this map has no regions")
+
+
+def test_a_chat_runs_the_execution(tmp_path):
+    completed = chat("\n\n\n\n\nno\n", "paper", "--out", str(tmp_path), "--seed", "3",
+                     "--no-gif")
+    assert completed.returncode == 0, completed.stderr
+    assert "Execution (seed 3): " in completed.stdout
+    assert json.loads((tmp_path / "trace.json").read_text())["steps"][-1]["action"] == "stop"
+
+
+# -- a pseudo-terminal: input() with prompts, Ctrl-D and Ctrl-C -----------------------------------
+class Terminal:
+    """``navexplain chat`` on a pseudo-terminal: read until a text appears, type replies."""
+
+    def __init__(self, *arguments):
+        self.pid, self.fd = pty.fork()
+        if self.pid == 0:  # the child: the chat, with the pty as its terminal
+            os.execv(sys.executable, [sys.executable, "-m", "sim", "chat", *arguments])
+        self.seen = ""
+
+    def expect(self, text, timeout=30.0):
+        deadline = time.monotonic() + timeout
+        while text not in self.seen:
+            remaining = deadline - time.monotonic()
+            if remaining <= 0:
+                raise AssertionError(f"{text!r} did not appear; the screen:\n{self.seen}")
+            ready, _, _ = select.select([self.fd], [], [], remaining)
+            if ready:
+                try:
+                    chunk = os.read(self.fd, 4096)
+                except OSError:  # the child closed the terminal
+                    chunk = b""
+                if not chunk:
+                    raise AssertionError(f"{text!r} did not appear before the end:\n{self.seen}")
+                self.seen += chunk.decode("utf-8", "replace").replace("\r\n", "\n")
+        found = self.seen.index(text) + len(text)
+        before, self.seen = self.seen[:found], self.seen[found:]
+        return before
+
+    def type(self, text):
+        os.write(self.fd, text.encode())
+
+    def exit_code(self):
+        try:
+            while os.read(self.fd, 4096):
+                pass
+        except OSError:
+            pass
+        _, status = os.waitpid(self.pid, 0)
+        os.close(self.fd)
+        return os.waitstatus_to_exitcode(status)
+
+
+def test_a_dialogue_on_a_terminal(tmp_path):
+    terminal = Terminal("paper", "--out", str(tmp_path), "--no-execute")
+    screen = terminal.expect("\n> ")
+    assert "What should the robot's route optimise?\n  1. shortest: the shortest route" in screen
+    terminal.type("2\n")
+    assert "Which part of the route do you want explained?" in terminal.expect("\n> ")
+    terminal.type("\n")
+    terminal.expect("\n> ")
+    terminal.type("critical\n")
+    terminal.expect("\n> ")
+    terminal.type("landmark\n")
+    screen = terminal.expect("\n> ")
+    assert "  1. The robot moves along the corridor in the start.\n" in screen
+    assert "legend: " in screen  # the route drawn on the map
+    terminal.type("What does the robot do in grid 12?\n")
+    assert "Another question?" in terminal.expect("\n> ")
+    terminal.type("\n")
+    assert "Would you like to update your preference? (yes/no)" in terminal.expect("\n> ")
+    terminal.type("no\n")
+    assert "The plan is final: the safest route" in terminal.expect("Wrote ")
+    assert terminal.exit_code() == 0
+    assert (tmp_path / "transcript.json").is_file()
+
+
+def test_ctrl_d_on_a_terminal(tmp_path):
+    terminal = Terminal("paper", "--out", str(tmp_path / "run"), "--no-execute")
+    terminal.expect("\n> ")
+    terminal.type("\x04")
+    assert "end of input before the plan was final; " + NOT_FINALIZED in terminal.expect(
+        "written\n")
+    assert terminal.exit_code() == 1
+    assert not (tmp_path / "run").exists()
+
+
+def test_ctrl_c_on_a_terminal(tmp_path):
+    terminal = Terminal("paper", "--out", str(tmp_path / "run"), "--no-execute")
+    terminal.expect("\n> ")
+    screen = ""
+    # Ctrl-C sends SIGINT; one sent before input() waits may go unseen until a key is typed,
+    # so send it until the chat reacts.
+    for _ in range(20):
+        os.kill(terminal.pid, signal.SIGINT)
+        try:
+            screen = terminal.expect("written\n", timeout=0.5)
+            break
+        except AssertionError:
+            continue
+    assert "interrupted; " + NOT_FINALIZED in screen
+    assert terminal.exit_code() == 1
