@@ -38,7 +38,9 @@ def run(args: argparse.Namespace) -> int:
         updates = ", ".join(f"{record.conflict.kind.value} "
                             f"({'yes' if record.confirmed else 'no'})"
                             for record in session.updates)
-        print(f"Demo done: {len(session.updates)} updates ({updates}), "
-              f"{len(session.plans)} plans; open {folder / 'run.gif'} to watch the robot, "
-              f"{folder / 'transcript.json'} for the whole dialogue.")
+        watch = (f"open {folder / 'run.gif'} to watch the robot and "
+                 if (folder / "run.gif").is_file() else "")
+        print(f"Demo done: {len(session.updates)} updates ({updates}) and "
+              f"{len(session.plans)} plans; {watch}read {folder / 'transcript.json'} for the "
+              "whole dialogue.")
     return 0
