@@ -93,8 +93,13 @@ class _Locator:
             header = self._search(rf"^[ \t]*\[[ \t]*{re.escape(table)}[ \t]*\]", 0, end)
             dotted = self._search(rf"^[ \t]*{re.escape(table)}[ \t]*\.[ \t]*(?:{forms})"
                                   r"[ \t]*=", 0, end)
-            if header is None:
-                return _key_start(dotted) if dotted is not None else self.key_offset(table)
+            if header is None:  # a dotted key, an inline table, or the table is missing
+                if dotted is not None:
+                    return _key_start(dotted)
+                outer = self.key_offset(table)
+                inline = None if outer is None else re.compile(
+                    rf"[{{,][ \t]*((?:{forms})[ \t]*=)").search(self.text, outer)
+                return inline.start(1) if inline else outer
             start = header.end()
             following = self._search(r"^[ \t]*\[", start, end)
             end = following.start() if following else end

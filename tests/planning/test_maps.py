@@ -164,6 +164,8 @@ TABLE_ERRORS = {
     "region-empty-name": ('[regions]\n"" = [0]', 6, 1, "a region needs a name"),
     "region-dotted": ("regions.highways = [0, 9]", 5, 24,
                       "region 'highways': cell 9 is not on this 2x3 map"),
+    "region-inline-table": ("regions = {alleyways = [0], highways = [0, 9]}", 5, 44,
+                            "region 'highways': cell 9 is not on this 2x3 map"),
     "name-blocked-cell": ('[names]\n"3" = "the wall"', 6, 1,
                           "names '3': cell 3 (row 2, column 1) is an obstacle"),
     "name-missing-cell": ('[names]\n"1" = "the hall"\n  "60" = "the moon"', 7, 3,
