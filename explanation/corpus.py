@@ -19,6 +19,7 @@ on arriving, whether the state is off the nominal route) into two phrases, the a
 
 from __future__ import annotations
 
+import abc
 import functools
 from collections import deque
 from typing import NamedTuple
@@ -157,7 +158,7 @@ def route_context(plan: Plan) -> RouteContext:
     return RouteContext(plan)
 
 
-class Vocabulary:
+class Vocabulary(abc.ABC):
     """A corpus's words for actions and places; subclasses define the two phrases."""
 
     corpus: Corpus
@@ -168,10 +169,10 @@ class Vocabulary:
         return Wording(self.action_words(context, state, action, heading),
                        self.place_words(context, state, action, heading, off_route))
 
+    @abc.abstractmethod
     def action_words(self, context: RouteContext, state: int, action: Action,
                      heading: Action | None) -> str:
         """The action phrase, third person: "moves east"."""
-        raise NotImplementedError
 
     def place_words(self, context: RouteContext, state: int, action: Action,
                     heading: Action | None, off_route: bool) -> str:

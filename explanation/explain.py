@@ -26,7 +26,7 @@ from explanation.preference import LocalityKind, Preference, Specificity, resolv
 from planning import Action, GridMap, Plan
 
 __all__ = ["Coverage", "Explanation", "Sentence", "WalkStep", "basic_explanation", "explain",
-           "find_states", "walk"]
+           "find_states", "segment_cells", "walk"]
 
 
 class Coverage(enum.Enum):

@@ -66,23 +66,6 @@ class Answer:
     details: dict = field(default_factory=dict)
 
 
-_ROBOT = r"^why (?:does|did|do|would|will) the robot "
-_PATTERNS = (
-    (QuestionKind.WHY, re.compile(
-        _ROBOT + r"(?P<action>.+?) (?:rather than|instead of) (?:take|taking) "
-        r"(?:a |any )?(?:different|other) actions? (?P<place>.+)$")),
-    (QuestionKind.WHY_NOT, re.compile(
-        _ROBOT + r"(?P<action>.+?) (?:rather than|instead of) (?P<rest>.+)$")),
-    (QuestionKind.WHY, re.compile(_ROBOT + r"(?P<rest>.+)$")),
-    (QuestionKind.WHAT, re.compile(
-        r"^what (?:does|did|will|would) the robot do (?P<place>.+)$")),
-    (QuestionKind.WHEN, re.compile(r"^when (?:does|did|will|would) the robot (?P<action>.+)$")),
-    (QuestionKind.WHAT_IF_BLOCKED, re.compile(
-        r"^what if (?P<place>.+?) (?:were|was|is|became|got|gets) "
-        r"(?:blocked|an obstacle|closed)$")),
-)
-
-
 def answer(question: str, plan: Plan, preference: Preference) -> Answer:
     """Answer one question about ``plan`` in the words of ``preference.corpus``.
 
@@ -100,34 +83,14 @@ achieve the shortest route'
     """
     text = normalize(question)
     book = phrase_book(plan)
-    corpus = preference.corpus
-    for kind, pattern in _PATTERNS:
+    for kind, pattern, read in _TEMPLATES:
         match = pattern.match(text)
-        if not match:
-            continue
-        groups = match.groupdict()
-        if kind is QuestionKind.WHAT_IF_BLOCKED:
-            return _answer(blocked_answer(plan, _one_cell(book, groups["place"])),
-                           kind)
-        if kind is QuestionKind.WHAT:
-            return _answer(_what(plan, book, corpus, _cells(book, groups["place"])), kind)
-        if kind is QuestionKind.WHEN:
-            return _answer(_when(plan, book, corpus, groups["action"]), kind)
-        if "rest" in groups and kind is QuestionKind.WHY:
-            action_text, place_text = _split_tail(book, groups["rest"], question)
-        elif kind is QuestionKind.WHY_NOT:
-            foil, place_text = _split_tail(book, groups["rest"], question)
-            return _answer(_why_not(plan, book, corpus, groups["action"], foil,
-                                    _cells(book, place_text)), kind)
-        else:
-            action_text, place_text = groups["action"], groups["place"]
-        return _answer(_why(plan, book, corpus, action_text, _cells(book, place_text)), kind)
+        if match:
+            answer_text, details = read(match.groupdict(), plan, book, preference.corpus,
+                                        question)
+            return Answer(answer_text, kind, details)
     raise QuestionError(f"cannot read the question {question.strip()!r}; questions look like: "
                         + " | ".join(EXAMPLE_QUESTIONS))
-
-
-def _answer(result: tuple[str, dict], kind: QuestionKind) -> Answer:
-    return Answer(result[0], kind, result[1])
 
 
 def _split_tail(book: PhraseBook, text: str, question: str) -> tuple[str, str]:
@@ -285,6 +248,62 @@ def _when(plan: Plan, book: PhraseBook, corpus: Corpus, action_text: str) -> tup
 def _unknown_action(text: str) -> QuestionError:
     return QuestionError(f"{text!r} is not an action of the robot; say e.g. 'move east', "
                          "'stop', 'turn left', 'go straight' or 'move along the corridor'")
+
+
+# Readers: (the template's groups, plan, phrase book, corpus, the question as asked) ->
+# (answer text, details). The paper's template first: its "take a different action" must not
+# be read as a foil.
+_Groups = dict[str, str]
+
+
+def _read_why(groups: _Groups, plan: Plan, book: PhraseBook, corpus: Corpus,
+              question: str) -> tuple[str, dict]:
+    return _why(plan, book, corpus, groups["action"], _cells(book, groups["place"]))
+
+
+def _read_why_without_foil(groups: _Groups, plan: Plan, book: PhraseBook, corpus: Corpus,
+                           question: str) -> tuple[str, dict]:
+    action_text, place_text = _split_tail(book, groups["rest"], question)
+    return _why(plan, book, corpus, action_text, _cells(book, place_text))
+
+
+def _read_why_not(groups: _Groups, plan: Plan, book: PhraseBook, corpus: Corpus,
+                  question: str) -> tuple[str, dict]:
+    foil, place_text = _split_tail(book, groups["rest"], question)
+    return _why_not(plan, book, corpus, groups["action"], foil, _cells(book, place_text))
+
+
+def _read_what(groups: _Groups, plan: Plan, book: PhraseBook, corpus: Corpus,
+               question: str) -> tuple[str, dict]:
+    return _what(plan, book, corpus, _cells(book, groups["place"]))
+
+
+def _read_when(groups: _Groups, plan: Plan, book: PhraseBook, corpus: Corpus,
+               question: str) -> tuple[str, dict]:
+    return _when(plan, book, corpus, groups["action"])
+
+
+def _read_what_if(groups: _Groups, plan: Plan, book: PhraseBook, corpus: Corpus,
+                  question: str) -> tuple[str, dict]:
+    return blocked_answer(plan, _one_cell(book, groups["place"]))
+
+
+_WHY = r"^why (?:does|did|do|would|will) the robot "
+_TEMPLATES = (
+    (QuestionKind.WHY, re.compile(
+        _WHY + r"(?P<action>.+?) (?:rather than|instead of) (?:take|taking) "
+        r"(?:a |any )?(?:different|other) actions? (?P<place>.+)$"), _read_why),
+    (QuestionKind.WHY_NOT, re.compile(
+        _WHY + r"(?P<action>.+?) (?:rather than|instead of) (?P<rest>.+)$"), _read_why_not),
+    (QuestionKind.WHY, re.compile(_WHY + r"(?P<rest>.+)$"), _read_why_without_foil),
+    (QuestionKind.WHAT, re.compile(
+        r"^what (?:does|did|will|would) the robot do (?P<place>.+)$"), _read_what),
+    (QuestionKind.WHEN, re.compile(
+        r"^when (?:does|did|will|would) the robot (?P<action>.+)$"), _read_when),
+    (QuestionKind.WHAT_IF_BLOCKED, re.compile(
+        r"^what if (?P<place>.+?) (?:were|was|is|became|got|gets) "
+        r"(?:blocked|an obstacle|closed)$"), _read_what_if),
+)
 
 
 def questions(plan: Plan, preference: Preference) -> list[str]:

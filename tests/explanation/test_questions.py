@@ -12,7 +12,15 @@ from explanation import (
     questions,
 )
 from explanation.corpus import base_form
-from planning import MOVES, GridMDP, Objective, bundled_map_names, load_map, solve
+from planning import (
+    MOVES,
+    GridMDP,
+    Objective,
+    TransitionModel,
+    bundled_map_names,
+    load_map,
+    solve,
+)
 
 PAPER_ANSWER = ("The robot moves east in grid 12, because it is part of the optimal robotic plan "
                 "to achieve the shortest route, while taking a different action in grid 12 "
@@ -24,6 +32,7 @@ PAPER_ANSWER = ("The robot moves east in grid 12, because it is part of the opti
     "why does the robot move east rather than taking a different action in grid 12",
     "  WHY DOES THE ROBOT MOVE EAST RATHER THAN TAKE A DIFFERENT ACTION IN GRID 12 ?? ",
     "Why does the robot moves east rather than take a different action in grid 12?",
+    "Why does the robot move east in grid 12?",
 ])
 def test_paper_question_gets_the_paper_answer(shortest_plan, question):
     result = answer(question, shortest_plan, Preference())
@@ -251,8 +260,6 @@ def test_every_listed_question_is_answered(name, objective, corpus):
 
 
 def test_what_if_a_cell_the_plan_never_reaches(paper_map):
-    from planning import TransitionModel
-
     certain = solve(GridMDP(paper_map, TransitionModel(success_probability=1.0)),
                     Objective.SHORTEST)
     result = answer("What if grid 15 were blocked?", certain, Preference())
