@@ -258,5 +258,7 @@ the destination in grid 4.'
     destination = route[-1].cell
     if not moves:
         return f"The robot is already at the destination in grid {destination} and stops."
-    listed = moves[0] if len(moves) == 1 else ", ".join(moves[:-1]) + " and " + moves[-1]
+    if len(moves) == 1:
+        return f"The robot moves {moves[0]} and stops at the destination in grid {destination}."
+    listed = ", ".join(moves[:-1]) + " and " + moves[-1]
     return f"The robot moves {listed}, and stops at the destination in grid {destination}."

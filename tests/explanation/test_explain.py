@@ -191,6 +191,12 @@ def test_basic_explanation(shortest_plan, safest_plan):
         "stops at the destination in grid 4.")
 
 
+def test_basic_explanation_of_a_straight_route():
+    plan = solve(GridMDP(load_map("office")), Objective.SHORTEST)
+    assert basic_explanation(plan) == ("The robot moves north eight times and stops at the "
+                                       "destination in grid 4.")
+
+
 def test_named_places_take_the_right_preposition():
     warehouse = load_map("warehouse")
     plan = solve(GridMDP(warehouse), Objective.BALANCED)
