@@ -18,8 +18,8 @@ from explanation.errors import PreferenceError, suggestion
 from explanation.preference import Corpus, Preference, Specificity
 from planning import Objective, Plan, route_statistics
 
-__all__ = ["DEFAULTS", "Choice", "Prompt", "element_prompt", "parse_element", "route_summary",
-           "yes_no_prompt"]
+__all__ = ["DEFAULTS", "Choice", "Prompt", "element_prompt", "parse_changes", "parse_element",
+           "route_summary", "yes_no_prompt"]
 
 #: The spec's default preference, offered as each elicitation menu's default.
 DEFAULTS = {"objective": "shortest", "locality": "global", "specificity": "all",
@@ -146,6 +146,31 @@ def route_summary(plan: Plan) -> str:
     return (f"{statistics.nominal_steps} moves, {crowded}; with slips, "
             f"{statistics.expected_steps:.2f} steps and {statistics.expected_crowded:.2f} "
             "crowded entries are expected")
+
+
+def parse_changes(grid_map, text: str) -> dict[str, str]:
+    """An update typed as ``objective=safest, locality=global``: element -> checked value.
+
+    Raises:
+        PreferenceError: for a part that is not ``element=value`` or a value that is wrong.
+
+    Example:
+        >>> from planning import load_map
+        >>> parse_changes(load_map("paper"), "Objective = Safest, corpus=landmark")
+        {'objective': 'safest', 'corpus': 'landmark'}
+    """
+    changes = {}
+    for part in filter(None, (piece.strip() for piece in text.split(","))):
+        name, equals, value = (side.strip() for side in part.partition("="))
+        name = name.lower()
+        if not equals or name not in ELEMENTS:
+            raise PreferenceError(f"'{part}' is not a change; write element=value with an "
+                                  f"element among {', '.join(ELEMENTS)}")
+        try:
+            changes[name] = parse_element(grid_map, name, value)
+        except PreferenceError as error:
+            raise PreferenceError(f"{name}: {error}") from None
+    return changes
 
 
 def _objective_choice(solve: Callable[[Objective], Plan], objective: Objective) -> Choice:

@@ -44,6 +44,7 @@ from explanation.menus import (
     Choice,
     Prompt,
     element_prompt,
+    parse_changes,
     parse_element,
     route_summary,
     yes_no_prompt,
@@ -291,7 +292,10 @@ class Session:
             self._element = choice.value
             self._ask(State.UPDATE_VALUE, self._element_prompt())
         elif "=" in text:
-            self._draft.update(self._assignments(text))
+            try:
+                self._draft.update(parse_changes(self.grid_map, text))
+            except PreferenceError as error:
+                raise _Rejected(_sentence(str(error))) from None
             self._submit()
         else:
             raise _Rejected(f"Sorry, I did not understand '{text}'; "
@@ -426,20 +430,6 @@ class Session:
                 raise _Rejected(f"{error}; {self._prompt.valid_replies()}.") from None
         raise _Rejected(f"Sorry, I did not understand '{text}'; "
                         f"{self._prompt.valid_replies()}.")
-
-    def _assignments(self, text: str) -> dict[str, str]:
-        """``objective=safest, locality=global`` as checked element values."""
-        changes = {}
-        for part in filter(None, (piece.strip() for piece in text.split(","))):
-            name, equals, value = (side.strip() for side in part.partition("="))
-            if not equals or name.lower() not in ELEMENTS:
-                raise _Rejected(f"'{part}' is not a change; write element=value with an "
-                                f"element among {', '.join(ELEMENTS)}.")
-            try:
-                changes[name.lower()] = parse_element(self.grid_map, name.lower(), value)
-            except PreferenceError as error:
-                raise _Rejected(_sentence(f"{name.lower()}: {error}")) from None
-        return changes
 
     def _yes(self, text: str) -> bool:
         choice = self._prompt.match(text)
