@@ -94,6 +94,7 @@ def test_study_map_has_regions_and_place_names(name):
     assert grid_map.regions["highways"] and grid_map.regions["alleyways"]
     for cell in grid_map.regions["highways"]:
         assert not grid_map.is_crowded(cell), f"highway cell {cell} is crowded"
+    assert not set(grid_map.regions["highways"]) & set(grid_map.regions["alleyways"])
     for cell in grid_map.critical_cells:
         assert cell in grid_map.names, f"critical cell {cell} has no place name"
     assert all(place.startswith("the ") for place in grid_map.names.values())
