@@ -18,23 +18,32 @@ def add_map_argument(parser: argparse.ArgumentParser) -> None:
                         help="a map file (TOML) or a bundled map's name, e.g. 'paper'")
 
 
-def add_objective_argument(parser: argparse.ArgumentParser) -> None:
-    """``--objective``."""
-    parser.add_argument("--objective", default="shortest", choices=OBJECTIVES,
-                        help="what the plan optimises (default: shortest)")
+def add_objective_argument(parser: argparse.ArgumentParser, asked: bool = False) -> None:
+    """``--objective`` (with ``asked``: no default, the dialogue asks when it is not given)."""
+    parser.add_argument("--objective", default=None if asked else "shortest", choices=OBJECTIVES,
+                        help=f"what the plan optimises ({_default('shortest', asked)})")
 
 
-def add_preference_arguments(parser: argparse.ArgumentParser) -> None:
-    """The preference tuple: ``--objective --locality --specificity --corpus``."""
-    add_objective_argument(parser)
-    parser.add_argument("--locality", default="global",
+def _default(value: str, asked: bool) -> str:
+    return "asked in the dialogue when not given" if asked else f"default: {value}"
+
+
+def add_preference_arguments(parser: argparse.ArgumentParser, asked: bool = False) -> None:
+    """The preference tuple: ``--objective --locality --specificity --corpus``.
+
+    With ``asked`` (``chat``), an element not given is None, and the dialogue asks for it.
+    """
+    add_objective_argument(parser, asked)
+    parser.add_argument("--locality", default=None if asked else "global",
                         help="global | segment:FROM-TO | region:NAME | position:CELL "
-                             "(default: global)")
-    parser.add_argument("--specificity", default="all", choices=("all", "critical"),
-                        help="every state, or only the start, landmarks and destination")
-    parser.add_argument("--corpus", default="concrete",
+                             f"({_default('global', asked)})")
+    parser.add_argument("--specificity", default=None if asked else "all",
+                        choices=("all", "critical"),
+                        help="every state, or only the start, landmarks and destination "
+                             f"({_default('all', asked)})")
+    parser.add_argument("--corpus", default=None if asked else "concrete",
                         choices=("concrete", "landmark", "egocentric"),
-                        help="the vocabulary of the sentences (default: concrete)")
+                        help=f"the vocabulary of the sentences ({_default('concrete', asked)})")
 
 
 def add_json_argument(parser: argparse.ArgumentParser) -> None:

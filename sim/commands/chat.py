@@ -35,9 +35,7 @@ NOT_FINALIZED = "nothing was finalized, executed or written"
 def add_arguments(parser: argparse.ArgumentParser) -> None:
     """``MAP [prefs] [--out DIR] [--seed N] [--force] [--no-gif] [--no-execute]``."""
     add_map_argument(parser)
-    add_preference_arguments(parser)
-    # An element not given on the command line is asked in the dialogue.
-    parser.set_defaults(**dict.fromkeys(ELEMENTS))
+    add_preference_arguments(parser, asked=True)
     parser.add_argument("--seed", type=int, default=0,
                         help="the seed of the execution's slip draws (default: 0)")
     add_run_arguments(parser)
