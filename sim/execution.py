@@ -225,7 +225,14 @@ class Simulation:
             max_steps: the step cap (default: ten times the nominal route, at least 100).
             progress: called once per executed step.
             on_step: called with a step's index as it begins (e.g. to tag frames).
+
+        Raises:
+            ValueError: when ``plan`` belongs to another MDP.
+            ControlError, RealisationError: on a simulation fault (see ``sim.slip``).
         """
+        if plan.mdp is not self.mdp:
+            raise ValueError("the plan was made for another MDP than this simulation's; build "
+                             "the Simulation from plan.mdp")
         rng = np.random.default_rng(seed)
         if max_steps is None:
             max_steps = max(100, 10 * len(nominal_route(self.mdp, plan.policy)))
@@ -243,7 +250,7 @@ class Simulation:
                 progress(step.index + 1, None, describe_step(self.mdp, step))
             if action is Action.STOP:
                 break
-            cell = step.outcome.cell
+            cell = self.cell()  # the policy acts wherever the robot really is now
         return tuple(steps)
 
 

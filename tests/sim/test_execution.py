@@ -172,3 +172,12 @@ def test_gif_decodes_with_the_frames_and_captions_of_the_run(shortest_plan, tmp_
     assert result.frame_count == ticks // 24 + 1
     # The caption band changes with the narration: the first move, then the stop.
     assert bands[0].tobytes() != bands[1].tobytes()
+
+
+def test_a_plan_runs_only_in_the_simulation_of_its_mdp(shortest_plan, paper_map):
+    from planning import GridMDP
+    from sim.execution import Simulation
+
+    with Simulation(GridMDP(paper_map)) as simulation, pytest.raises(
+            ValueError, match="the plan was made for another MDP than this simulation's"):
+        simulation.run(shortest_plan, SEED)
