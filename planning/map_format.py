@@ -29,7 +29,6 @@ from __future__ import annotations
 
 import datetime
 import difflib
-import functools
 import json
 import re
 import tomllib
@@ -39,6 +38,7 @@ import numpy as np
 
 from planning.errors import MapError
 from planning.grid import CellKind, GridMap
+from planning.map_text import Locator
 
 __all__ = ["format_map", "parse_map"]
 
@@ -59,102 +59,6 @@ _TOML_POSITION = re.compile(r"\s*\(at line (\d+), column (\d+)\)")
 _TRIPLE_LAYOUT = re.compile(r"^[ \t]*layout[ \t]*=[ \t]*(\"\"\"|''')", re.MULTILINE)
 
 
-class _Locator:
-    """Turns character offsets and keys of a map file's text into (line, column)."""
-
-    def __init__(self, text: str, source: str) -> None:
-        self.text = text
-        self.source = source
-        self.layout_span = (0, 0)  # the layout's body, where no key is searched
-
-    @functools.cached_property
-    def line_starts(self) -> np.ndarray:
-        """Offset of the first character of each line (computed for the first error only)."""
-        return np.array([0] + [match.end() for match in re.finditer("\n", self.text)])
-
-    def position(self, offset: int) -> tuple[int, int]:
-        """1-based (line, column) of the character at ``offset``."""
-        line = int(np.searchsorted(self.line_starts, offset, side="right"))
-        return line, offset - int(self.line_starts[line - 1]) + 1
-
-    def error(self, message: str, offset: int | None) -> MapError:
-        """A MapError at ``offset`` (the start of the file when None)."""
-        return MapError(message, self.source, *self.position(offset or 0))
-
-    def key_offset(self, key: str, table: str | None = None) -> int | None:
-        """Offset of ``key = ...`` (bare, quoted or dotted) at the top level or in ``[table]``.
-
-        Falls back to the table's header, then None. Matches inside the layout are skipped.
-        """
-        forms = "|".join(re.escape(form) for form in (
-            key, json.dumps(key), json.dumps(key, ensure_ascii=False), f"'{key}'"))
-        start, end = 0, len(self.text)
-        if table is not None:
-            header = self._search(rf"^[ \t]*\[[ \t]*{re.escape(table)}[ \t]*\]", 0, end)
-            dotted = self._search(rf"^[ \t]*{re.escape(table)}[ \t]*\.[ \t]*(?:{forms})"
-                                  r"[ \t]*=", 0, end)
-            if header is None:  # a dotted key, an inline table, or the table is missing
-                if dotted is not None:
-                    return _key_start(dotted)
-                outer = self.key_offset(table)
-                inline = None if outer is None else re.compile(
-                    rf"[{{,][ \t]*((?:{forms})[ \t]*=)").search(self.text, outer)
-                return inline.start(1) if inline else outer
-            start = header.end()
-            following = self._search(r"^[ \t]*\[", start, end)
-            end = following.start() if following else end
-        else:
-            first_table = self._search(r"^[ \t]*\[", 0, end)
-            end = first_table.start() if first_table else end
-        match = self._search(rf"^[ \t]*(?:{forms})[ \t]*=", start, end)
-        if match is None and table is None:  # a table header or a dotted key
-            match = self._search(rf"^[ \t]*(?:\[[ \t]*(?:{forms})[ \t]*\]|(?:{forms})[ \t]*\.)",
-                                 0, len(self.text))
-        if match is None:
-            return start if table is not None else None
-        return _key_start(match)
-
-    def value_offset(self, key_offset: int | None) -> int | None:
-        """Offset of the value after ``key =`` at ``key_offset``."""
-        if key_offset is None:
-            return None
-        match = re.compile(r"[^=\n]*=[ \t]*").match(self.text, key_offset)
-        return match.end() if match else key_offset
-
-    def item_offset(self, list_offset: int | None, index: int) -> int | None:
-        """Offset of item ``index`` of the TOML array that starts at ``list_offset``."""
-        if list_offset is None:
-            return None
-        item = re.compile(r"""\s+|#[^\n]*|[,\[]|"(?:[^"\\\n]|\\.)*"|'[^'\n]*'|[^\s,\[\]#]+""")
-        offset, seen = list_offset + 1, 0
-        while offset < len(self.text) and self.text[offset] != "]":
-            match = item.match(self.text, offset)
-            if match is None:
-                break
-            if match[0][0] not in " \t\r\n#,[":
-                if seen == index:
-                    return offset
-                seen += 1
-            offset = match.end()
-        return list_offset
-
-    def _search(self, pattern: str, start: int, end: int) -> re.Match | None:
-        """First match of ``pattern`` in ``text[start:end]`` outside the layout's body."""
-        regex = re.compile(pattern, re.MULTILINE)
-        body_start, body_end = self.layout_span
-        for part_start, part_end in ((start, min(end, body_start)), (max(start, body_end), end)):
-            if part_start < part_end:
-                match = regex.search(self.text, part_start, part_end)
-                if match:
-                    return match
-        return None
-
-
-def _key_start(match: re.Match) -> int:
-    """Offset of the key in a ``key =`` match (after the indentation)."""
-    return match.start() + len(match[0]) - len(match[0].lstrip())
-
-
 def parse_map(text: str, source: str = "<string>") -> GridMap:
     r"""Parse a map from the text of a TOML map file.
 
@@ -173,7 +77,7 @@ def parse_map(text: str, source: str = "<string>") -> GridMap:
         >>> grid_map.start, grid_map.destination, grid_map.landmarks
         (0, 5, (4,))
     """
-    locator = _Locator(text, source)
+    locator = Locator(text, source)
     document, layout_offset = _read_toml(text, locator)
     for key in document:
         if key not in _KNOWN_KEYS:
@@ -201,7 +105,7 @@ def parse_map(text: str, source: str = "<string>") -> GridMap:
                    regions, names, source)
 
 
-def _read_toml(text: str, locator: _Locator) -> tuple[dict, int | None]:
+def _read_toml(text: str, locator: Locator) -> tuple[dict, int | None]:
     """The TOML document, and the offset of the layout's first character when it was cut out.
 
     A triple-quoted layout without escapes is replaced by as many newlines as it has (so
@@ -268,7 +172,7 @@ def _describe(value: object) -> str:
     return type(value).__name__
 
 
-def _parse_layout(layout: str, offset: int | None, locator: _Locator) -> np.ndarray:
+def _parse_layout(layout: str, offset: int | None, locator: Locator) -> np.ndarray:
     """The ``(rows, cols)`` kind codes of a layout whose first character is at ``offset``.
 
     Vectorised over the layout's characters: a cell is a non-blank character between
@@ -359,7 +263,7 @@ def _are_distinct_free_cells(cells: list, kinds: np.ndarray) -> bool:
 
 
 # Positions are looked up only for an error: a region may list many cells.
-def _parse_regions(table: dict, kinds: np.ndarray, locator: _Locator) -> dict:
+def _parse_regions(table: dict, kinds: np.ndarray, locator: Locator) -> dict:
     """The ``[regions]`` table: region name -> tuple of free cell ids, without repeats."""
     regions = {}
     for name, cells in table.items():
@@ -386,7 +290,7 @@ def _parse_regions(table: dict, kinds: np.ndarray, locator: _Locator) -> dict:
     return regions
 
 
-def _parse_names(table: dict, kinds: np.ndarray, locator: _Locator) -> dict:
+def _parse_names(table: dict, kinds: np.ndarray, locator: Locator) -> dict:
     """The ``[names]`` table: cell id -> place name; names are unique."""
     cells_by_place: dict[str, int] = {}
     for key, place in table.items():
