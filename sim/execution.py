@@ -58,7 +58,9 @@ START_YAW = math.pi / 2
 #: Decimals kept for times and poses in ``trace.json``.
 _DECIMALS = 4
 
-#: ``progress(index, total_or_None, message)``: one call per executed step or rendered frame.
+#: ``progress(number, total_or_None, message)``: after each executed step ``(n, None, line)``
+#: with ``n`` counting from 1 and a line from ``describe_step``; after each rendered frame
+#: ``(n, number_of_frames, "rendering frames")``.
 Progress = Callable[[int, "int | None", str], None]
 
 
