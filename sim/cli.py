@@ -19,7 +19,6 @@ from planning.errors import NavexplainError
 __all__ = ["COMMANDS", "build_parser", "main"]
 
 #: The commands, in the order ``--help`` lists them.
-#: (to come: bench)
 COMMANDS = ("plan", "explain", "ask", "chat", "run", "demo", "execute", "calibrate", "bench")
 
 EXIT_OK, EXIT_FAILURE, EXIT_BAD_INPUT = 0, 1, 2
