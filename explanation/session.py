@@ -392,8 +392,12 @@ class Session:
         choices = tuple(Choice(name, f"now {value}" if value == current[name]
                                else f"now {value} (was {current[name]})")
                         for name, value in self._draft.items())
-        self._ask(State.UPDATE, Prompt("Which element do you want to change? You can also "
-                         "type changes such as 'locality=global, corpus=landmark'.",
+        if self._draft == current:
+            question = ("Which element do you want to change? You can also type changes such "
+                        "as 'locality=global, corpus=landmark'.")
+        else:
+            question = "Change another element, or pick done to submit this preference."
+        self._ask(State.UPDATE, Prompt(question,
                          (*choices, _UPDATE_DONE, _UPDATE_CANCEL),
                          typed="changes such as 'locality=global, objective=safest'"))
 

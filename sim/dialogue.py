@@ -15,6 +15,7 @@ from __future__ import annotations
 import argparse
 import contextlib
 import datetime
+import re
 import shutil
 import sys
 import textwrap
@@ -26,6 +27,8 @@ from explanation.session import Session, Turn
 from planning import SlipKind
 from sim.commands.plan import draw_route, plan_document
 from sim.output import atomic_write_json, prepare_output_folder
+
+_LIST_ITEM = re.compile(r"\s*(\d+\.\s+)?")
 
 __all__ = ["EndOfInput", "add_run_arguments", "default_output_folder", "finish_run",
            "output_folder", "print_turn", "read_replies", "talk", "transcript_document"]
@@ -100,15 +103,22 @@ def read_replies(stream: TextIO, echo: TextIO | None) -> Iterator[str]:
 
 
 def _wrap(text: str, width: int | None) -> str:
-    """Each line of ``text`` wrapped to ``width``, continuing at its own indentation."""
+    """Each line of ``text`` wrapped to ``width``, continuing under its own text.
+
+    A numbered item ("  2. The robot ...") continues under the item's text.
+    """
     if width is None:
         return text
     lines = []
     for line in text.splitlines():
-        indent = " " * (len(line) - len(line.lstrip()) + (5 if line.lstrip()[:3].rstrip(".")
-                                                          .isdigit() else 0))
+        indent = " " * len(_LIST_ITEM.match(line).group(0))
         lines += textwrap.wrap(line, width, subsequent_indent=indent) or [""]
     return "\n".join(lines)
+
+
+def _width(out: TextIO) -> int | None:
+    """The terminal's width less one when ``out`` is a terminal; None (no wrapping) else."""
+    return shutil.get_terminal_size().columns - 1 if out.isatty() else None
 
 
 def print_turn(session: Session, turn: Turn, out: TextIO) -> None:
@@ -116,7 +126,7 @@ def print_turn(session: Session, turn: Turn, out: TextIO) -> None:
 
     On a terminal the lines are wrapped to its width.
     """
-    width = shutil.get_terminal_size().columns - 1 if out.isatty() else None
+    width = _width(out)
     for message in turn.messages:
         out.write(_wrap(message.text, width) + "\n\n")
         if message.plan is not None:
@@ -196,10 +206,12 @@ def finish_run(session: Session, folder: Path, args: argparse.Namespace, command
         slips = sum(step.outcome.slip is not SlipKind.INTENDED for step in result.steps)
         arrival = ("reached the destination" if result.reached_destination
                    else "did not reach the destination")
-        out.write(f"Execution (seed {seed}): {len(result.steps)} steps, {slips} slipped; the "
-                  f"robot {arrival} after {result.simulated_time:.1f} simulated seconds.\n")
-        narration = [line for line in result.narration if line is not None]
-        out.write("".join(f"  {line}\n" for line in narration) + "\n")
+        narration = [line for line in result.narration if line is not None] or [
+            "(nothing: your preference's locality selects none of the executed steps)"]
+        report = (f"Execution (seed {seed}): {len(result.steps)} steps, {slips} slipped; the "
+                  f"robot {arrival} after {result.simulated_time:.1f} simulated seconds. "
+                  "Narration:\n" + "\n".join(f"  {line}" for line in narration))
+        out.write(_wrap(report, _width(out)) + "\n\n")
         files += [path for name, path in sorted(result.files.items())
                   if name != "transcript.json"]
-    out.write("Wrote " + ", ".join(str(path) for path in files) + "\n")
+    out.write(_wrap("Wrote " + ", ".join(str(path) for path in files), _width(out)) + "\n")
