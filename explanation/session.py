@@ -270,7 +270,7 @@ class Session:
             raise _Rejected(f"There is no question {question}; {self._prompt.valid_replies()}.")
         try:
             self._say(answer(question, self.plan, self._preference).text)
-        except QuestionError as error:
+        except (QuestionError, PreferenceError) as error:
             raise _Rejected(str(error)) from None
         self._ask_questions(again=True)
 
@@ -378,14 +378,19 @@ class Session:
         except PreferenceError:  # nothing to ask about an empty explanation
             offered = []
         choices = (*(Choice(question) for question in offered), _QUESTION_DONE)
-        if again:
-            question = (f"Another question? Pick 1 to {len(choices) - 1} from the list above, "
+        example = "e.g. 'What does the robot do in grid 7?'"
+        if not offered:
+            question = (f"Do you have a question about the plan? Type it ({example}), or press "
+                        "Enter (or type done) if you have none.")
+        elif again:
+            question = (f"Another question? Pick 1 to {len(offered)} from the list above, "
                         "type your own, or press Enter (or type done) if you have none.")
         else:
             question = ("Do you have a question about the plan? Pick one, or type your own "
-                        "(e.g. 'What does the robot do in grid 7?').")
+                        f"({example}).")
         self._ask(State.QUESTION, Prompt(question, choices, typed="a question",
-                                         default=_QUESTION_DONE.value, listed=not again))
+                                         default=_QUESTION_DONE.value,
+                                         listed=bool(offered) and not again))
 
     def _ask_update(self) -> None:
         current = self._preference.to_dict()

@@ -356,3 +356,16 @@ def test_no_plan_conflict_for_a_fitting_preference(paper_map):
     plan = solve(GridMDP(paper_map), Objective.SAFEST)
     preference = Preference.parse("safest", "global", "critical", "landmark")
     assert plan_conflicts(plan, preference) == ()
+
+
+def test_an_empty_explanation_still_takes_typed_questions():
+    session = started({"objective": "safest", "locality": "segment:13-8", "specificity": "all",
+                       "corpus": "concrete"})
+    assert session.prompt.render() == (
+        "Do you have a question about the plan? Type it (e.g. 'What does the robot do in grid "
+        "7?'), or press Enter (or type done) if you have none.")
+    turn = say(session, "Why does the robot move west rather than take a different action in "
+                        "grid 12?")
+    assert texts(turn)[0].startswith("The robot moves west in grid 12, because it is part of "
+                                     "the optimal robotic plan to achieve the safest route")
+    assert session.state is State.QUESTION
