@@ -135,6 +135,31 @@ class Camera:
                          (1 - ndc[:, 1]) * self.height / 2], axis=1)
 
 
+def _map_box(scene: Scene) -> np.ndarray:
+    """The 8 corners of the box holding the map, its wall and the obstacles' tops."""
+    width, height = scene.size
+    top = max(OBSTACLE_HEIGHT, WALL_HEIGHT)
+    return np.array([[x, y, z] for x in (-WALL_THICKNESS, width + WALL_THICKNESS)
+                     for y in (-WALL_THICKNESS, height + WALL_THICKNESS) for z in (0.0, top)])
+
+
+def _convex_hull(points: np.ndarray) -> list[tuple[float, float]]:
+    """The convex hull of 2-D points, counter-clockwise (Andrew's monotone chain)."""
+    ordered = sorted(map(tuple, np.asarray(points, dtype=float)))
+
+    def half(sequence: list[tuple[float, float]]) -> list[tuple[float, float]]:
+        chain: list[tuple[float, float]] = []
+        for point in sequence:
+            while len(chain) >= 2 and ((chain[-1][0] - chain[-2][0]) * (point[1] - chain[-2][1])
+                                       - (chain[-1][1] - chain[-2][1])
+                                       * (point[0] - chain[-2][0])) <= 0:
+                chain.pop()
+            chain.append(point)
+        return chain[:-1]
+
+    return half(ordered) + half(ordered[::-1])
+
+
 def _look_at(eye: np.ndarray, target: np.ndarray, up: np.ndarray) -> np.ndarray:
     """The row-major view matrix of a camera at ``eye`` looking at ``target`` (gluLookAt)."""
     forward = (target - eye) / np.linalg.norm(target - eye)
@@ -174,9 +199,7 @@ def frame_camera(scene: Scene, width: int, tilt_degrees: float = TILT_DEGREES,
     view = _look_at(eye, target, np.array([0.0, math.cos(tilt), math.sin(tilt)]))
     near, far = max(0.1, distance - 2 * radius), distance + 2 * radius
     projection = _perspective(fov_degrees, near, far)
-    top = max(OBSTACLE_HEIGHT, WALL_HEIGHT)
-    corners = np.array([[x, y, z] for x in (-reach, map_width + reach)
-                        for y in (-reach, map_height + reach) for z in (0.0, top)])
+    corners = _map_box(scene)
     clip = np.concatenate([corners, np.ones((8, 1))], axis=1) @ (projection @ view).T
     ndc = clip[:, :2] / clip[:, 3:4]
     low, high = ndc.min(axis=0), ndc.max(axis=0)
@@ -455,14 +478,19 @@ class Renderer:
     def _draw_overlay(self) -> Image.Image:
         """The static RGBA overlay of the map view: page colour and cell numbers.
 
-        The static scene is rendered once with its segmentation mask: pixels that show no
-        body get the page colour, and each cell number is kept only where its own tile (or
-        obstacle top) is seen, so a box never carries a number of the floor behind it.
+        The static scene is rendered once with its segmentation mask: pixels outside the
+        map that show no body get the page colour, and each cell number is kept only where
+        its own floor (or obstacle top) is seen, so a box never carries a number of the
+        floor behind it.
         """
         grid_map, camera = self.scene.grid_map, self.camera
         _, segmentation = self.render_view(segmentation=True)
         overlay = np.zeros((camera.height, camera.width, 4), dtype=np.uint8)
-        overlay[segmentation < 0] = (*PAGE, 255)
+        # No body is seen on the corridor floor either, so the page is what lies outside
+        # the outline of the map and its wall.
+        outline = Image.new("L", (camera.width, camera.height), 0)
+        ImageDraw.Draw(outline).polygon(_convex_hull(camera.project(_map_box(self.scene))), fill=1)
+        overlay[(segmentation < 0) & (np.asarray(outline) == 0)] = (*PAGE, 255)
         cell_pixels = self._cell_pixels
         if cell_pixels >= _MIN_LABELLED_CELL:
             labels = Image.new("RGBA", (camera.width, camera.height), (0, 0, 0, 0))
@@ -473,7 +501,8 @@ class Renderer:
             for cell in range(grid_map.num_cells):
                 self._draw_cell_label(draw, owner, font, cell)
             alpha = np.asarray(labels)[:, :, 3]
-            seen = np.where(owner == -1, np.isin(segmentation, floor), owner == segmentation)
+            seen = np.where(owner == -1, np.isin(segmentation, floor) | (segmentation < 0),
+                            owner == segmentation)
             visible = (alpha > 0) & seen
             overlay[visible] = np.asarray(labels)[visible]
         return Image.fromarray(overlay, "RGBA")

@@ -12,10 +12,13 @@ Heading convention:
     -pi/2 south (``action_heading``).
 
 Scene contents (the paper's Figure 2 colours):
-    * one static collision plane for the floor (not drawn: the tiles cover it);
+    * one static collision plane for the floor, not drawn: the corridor's white is the
+      bare floor, since the CPU renderer clears its image to white (``COLOURS["corridor"]``
+      is that white). Drawing a white tile on every corridor cell would look the same and
+      cost about 40 % of each frame: the renderer's cost is per shaded pixel;
     * visual-only floor tiles, merged into one mesh per colour so that a 50x50 map is a
-      handful of bodies: white corridor, red crowded passage, blue start and destination,
-      white landmark tiles each with a gold star; thin grey grid lines between the cells;
+      handful of bodies: red crowded passage, blue start and destination; a gold star on
+      each landmark (a white cell); thin grey grid lines between the cells;
     * obstacles as near-black 1 m boxes with collision shapes (the robot bumps into them);
     * a border wall around the map, with collision shapes.
 
@@ -86,8 +89,9 @@ _STAR_OUTER, _STAR_INNER = 0.36, 0.15
 _MAX_MESH_TRIANGLES = 30_000
 
 #: RGBA colours of the scene, by what they show; the renderer's legend uses the same ones.
+#: The corridor is the white the renderer clears to (no tile is drawn for it).
 COLOURS: Mapping[str, tuple[float, float, float, float]] = MappingProxyType({
-    "corridor": (0.97, 0.97, 0.97, 1.0),
+    "corridor": (1.0, 1.0, 1.0, 1.0),
     "crowded": (0.85, 0.16, 0.15, 1.0),
     "endpoint": (0.16, 0.38, 0.86, 1.0),
     "landmark": (1.0, 0.76, 0.05, 1.0),
@@ -95,12 +99,11 @@ COLOURS: Mapping[str, tuple[float, float, float, float]] = MappingProxyType({
     "wall": (0.30, 0.31, 0.34, 1.0),
     "grid": (0.62, 0.64, 0.68, 1.0),
 })
+#: The colour of the tile drawn on each kind of cell; corridor and landmark cells have none.
 _TILE_COLOUR = {
-    CellKind.CORRIDOR: "corridor",
     CellKind.CROWDED: "crowded",
     CellKind.START: "endpoint",
     CellKind.DESTINATION: "endpoint",
-    CellKind.LANDMARK: "corridor",
 }
 
 
@@ -225,11 +228,7 @@ def build_scene(client: int, grid_map: GridMap) -> Scene:
 
 # -- bodies ---------------------------------------------------------------------------------
 def _create_floor(p, client: int) -> int:
-    """A static collision plane at z = 0, not drawn: the tiles and obstacles cover it.
-
-    Rendering cost grows with the pixels each shape covers, so the floor is not drawn
-    under the tiles a second time.
-    """
+    """A static collision plane at z = 0, not drawn (the renderer's white shows through)."""
     collision = p.createCollisionShape(p.GEOM_PLANE, physicsClientId=client)
     # A body without a visual is drawn from its collision shape (here an endless plane,
     # the costliest shape to render), so the floor gets a 1 cm cube hidden under the map.

@@ -15,6 +15,8 @@ CAPTION = "The robot tried to move north in grid 13 but slipped and stayed in gr
 
 
 def lit(colour):
+    if colour == COLOURS["corridor"]:  # the bare floor: the renderer's white, unlit
+        return np.full(3, 255.0)
     return np.array(colour[:3]) * 255 * TOP_LIGHT
 
 

@@ -40,8 +40,8 @@ def test_scene_bodies_of_every_bundled_map(client, name):
     assert tuple(scene.obstacles) == obstacle_cells
     assert len(scene.walls) == 4
     assert len(scene.stars) == (1 if grid_map.landmarks else 0)
-    expected_colours = {"corridor", "endpoint"} | ({"crowded"} if grid_map.crowded_mask.any()
-                                                   else set())
+    # Corridor cells are the bare white floor: no tile.
+    expected_colours = {"endpoint"} | ({"crowded"} if grid_map.crowded_mask.any() else set())
     assert set(scene.tiles) == expected_colours
     assert all(len(bodies) == 1 for bodies in scene.tiles.values())
     # Every body the scene lists exists, and the scene created nothing else.
@@ -69,7 +69,7 @@ def test_colours_are_those_of_the_paper():
     red, green, blue = COLOURS["crowded"][:3]
     assert red > 0.8 > 0.2 > max(green, blue)
     assert COLOURS["endpoint"][2] > 0.8 > 0.4 > COLOURS["endpoint"][0]
-    assert min(COLOURS["corridor"][:3]) > 0.95
+    assert COLOURS["corridor"] == (1.0, 1.0, 1.0, 1.0)
     assert max(COLOURS["obstacle"][:3]) < 0.15
 
 
