@@ -65,13 +65,15 @@ def output_folder(args: argparse.Namespace, command: str) -> Iterator[Path]:
         OutputError: when the folder cannot be used (see ``prepare_output_folder``).
     """
     folder = Path(args.out) if args.out else default_output_folder(command)
-    existed = folder.exists()
+    created = [path for path in (folder, *folder.parents) if not path.exists()]
     folder = prepare_output_folder(folder, args.force)
     try:
         yield folder
     finally:
-        if not existed and not any(folder.iterdir()):
-            folder.rmdir()
+        for path in created:  # innermost first
+            if any(path.iterdir()):
+                break
+            path.rmdir()
 
 
 def read_replies(stream: TextIO, echo: TextIO | None) -> Iterator[str]:

@@ -99,6 +99,13 @@ def test_the_default_folder_is_new_for_each_run(tmp_path, monkeypatch, capsys):
     assert folder.name.startswith("run-") and (folder / "transcript.json").is_file()
 
 
+def test_a_failed_run_leaves_no_folders_behind(tmp_path, monkeypatch, capsys):
+    monkeypatch.chdir(tmp_path)
+    (tmp_path / "session.json").write_text('{"map": "paper", "steps": []}')
+    assert main(["run", "session.json", "--no-execute"]) == 2
+    assert list(tmp_path.iterdir()) == [tmp_path / "session.json"]
+
+
 # -- malformed files: one line naming the file and the field, exit code 2 -----------------------
 STEPS_OK = '"steps": [{"finish": true}]'
 MALFORMED = {
