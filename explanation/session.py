@@ -121,12 +121,14 @@ class UpdateRecord:
         confirmed: the answer to the conflict's confirmation question.
         plan_conflicts: clashes between rho' and the plan it would explain.
         plan_index: the index in ``Session.plans`` of the plan in force afterwards.
+        message_index: the index in ``Session.messages`` of the user's yes or no.
     """
 
     conflict: Conflict
     confirmed: bool
     plan_conflicts: tuple[PlanConflict, ...]
     plan_index: int
+    message_index: int
 
 
 def _sentence(text: str) -> str:
@@ -448,7 +450,8 @@ class Session:
 
     def _record(self, conflict: Conflict, confirmed: bool,
                 clashes: tuple[PlanConflict, ...]) -> None:
-        self._updates.append(UpdateRecord(conflict, confirmed, clashes, len(self._plans) - 1))
+        self._updates.append(UpdateRecord(conflict, confirmed, clashes, len(self._plans) - 1,
+                                          len(self._messages) - 1))
 
     def _say(self, text: str, plan: int | None = None) -> None:
         message = Message(Role.SYSTEM, text, self._state, plan)

@@ -174,6 +174,7 @@ def transcript_document(session: Session, command: str, seed: int,
                                                 for suggestion in clash.suggestions]}
                                for clash in record.plan_conflicts],
             "plan": record.plan_index,
+            "message": record.message_index,
         } for record in session.updates],
         "plans": [plan_document(plan) for plan in plans],
     }

@@ -185,6 +185,8 @@ def test_hard_conflict_yes_replans_and_explains():
     assert texts(turn)[0].startswith("I planned the safest route: 20 -> 21 -> 22")
     assert texts(turn)[1].endswith("11. The robot stops in grid 4.")
     assert session.updates[0].plan_index == 1
+    answered = session.messages[session.updates[0].message_index]
+    assert (answered.role, answered.text, answered.state) == (Role.USER, "y", State.CONFIRM)
 
 
 def test_hard_conflict_no_keeps_the_plan_and_asks_again():
