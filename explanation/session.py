@@ -311,23 +311,23 @@ class Session:
         yes = self._yes(text)
         conflict, clashes = self._pending
         self._pending = None
+        answered = len(self._messages) - 1  # the user's yes or no
+        if yes:
+            self._preference = conflict.updated
+            if conflict.kind is ConflictKind.HARD:
+                self._adopt(self._solve(conflict.updated.objective))
+        self._updates.append(UpdateRecord(conflict, yes, clashes, len(self._plans) - 1,
+                                          answered))
+        # After "no, I have not finished", the next update must change something.
+        self._must_differ = not yes and conflict.kind is ConflictKind.NONE
         if not yes:
-            self._record(conflict, False, clashes)
-            self._must_differ = conflict.kind is ConflictKind.NONE
             self._draft = self._preference.to_dict()
             self._say(conflict.kind.after_no)
             self._ask_update()
-            return
-        self._must_differ = False
-        self._preference = conflict.updated
-        if conflict.kind is ConflictKind.NONE:
-            self._record(conflict, True, clashes)
+        elif conflict.kind is ConflictKind.NONE:
             self._finalize()
-            return
-        if conflict.kind is ConflictKind.HARD:
-            self._adopt(self._solve(conflict.updated.objective))
-        self._record(conflict, True, clashes)
-        self._explain()
+        else:
+            self._explain()
 
     # -- steps -----------------------------------------------------------------------------
     def _next_element(self) -> None:
@@ -447,11 +447,6 @@ class Session:
         if choice is None:
             raise _Rejected(f"Please answer yes or no (you wrote '{text}').")
         return choice.value == "yes"
-
-    def _record(self, conflict: Conflict, confirmed: bool,
-                clashes: tuple[PlanConflict, ...]) -> None:
-        self._updates.append(UpdateRecord(conflict, confirmed, clashes, len(self._plans) - 1,
-                                          len(self._messages) - 1))
 
     def _say(self, text: str, plan: int | None = None) -> None:
         message = Message(Role.SYSTEM, text, self._state, plan)
