@@ -36,11 +36,18 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     """``MAP [prefs] [--out DIR] [--seed N] [--force] [--no-gif] [--no-execute]``."""
     add_map_argument(parser)
     add_preference_arguments(parser, asked=True)
-    parser.add_argument("--seed", type=int, default=0,
+    parser.add_argument("--seed", type=_seed, default=0,
                         help="the seed of the execution's slip draws (default: 0)")
     add_run_arguments(parser)
     parser.epilog = ("Preference flags fix their element and skip its menu; the others are "
                      "asked. Without --out, files go to a new folder navexplain-out/chat-<time>.")
+
+
+def _seed(text: str) -> int:
+    """A non-negative integer (argparse reports anything else as a usage error)."""
+    if not text.isdigit():
+        raise argparse.ArgumentTypeError(f"expected a non-negative integer, got '{text}'")
+    return int(text)
 
 
 def preset_from_flags(args: argparse.Namespace, grid_map) -> dict[str, str]:
@@ -62,8 +69,6 @@ def preset_from_flags(args: argparse.Namespace, grid_map) -> dict[str, str]:
 
 def run(args: argparse.Namespace) -> int:
     """Talk until the plan is final, write the transcript, execute."""
-    if args.seed < 0:
-        raise PreferenceError(f"--seed: expected a non-negative integer, got {args.seed}")
     grid_map = load_map(args.map)
     session = Session(grid_map, preset_from_flags(args, grid_map))
     with output_folder(args, "chat") as folder:

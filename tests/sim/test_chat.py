@@ -200,3 +200,10 @@ def test_ctrl_c_on_a_terminal(tmp_path):
             continue
     assert "interrupted; " + NOT_FINALIZED in screen
     assert terminal.exit_code() == 1
+
+
+def test_a_negative_seed_is_a_usage_error():
+    completed = chat("", "paper", "--seed", "-3")
+    assert completed.returncode == 2
+    assert completed.stderr == ("navexplain chat: error: argument --seed: expected a "
+                                "non-negative integer, got '-3' (see navexplain chat --help)\n")
