@@ -96,12 +96,20 @@ def encode_gif(frames: Sequence[np.ndarray], fps: float = DEFAULT_FPS,
     delay = max(1, round(100 / fps))  # centiseconds
     images: list[Image.Image] = []
     durations: list[int] = []
-    previous = None
+    previous, indices = None, None
     for frame in frames:
-        if previous is not None and np.array_equal(frame, previous):
-            durations[-1] += delay
-            continue
-        images.append(mapper.image(frame))
+        if previous is None:
+            indices = mapper.indices(frame)
+        else:
+            box = _changed_box(frame, previous)
+            if box is None:  # a still frame: the previous one stays up longer
+                durations[-1] += delay
+                continue
+            # Only the changed rectangle is mapped; the rest keeps the previous indices.
+            rows, columns = box
+            indices = indices.copy()
+            indices[rows, columns] = mapper.indices(frame[rows, columns])
+        images.append(mapper.image(indices))
         durations.append(delay)
         previous = frame
     durations[-1] += round(100 * hold_last_seconds)
@@ -171,8 +179,8 @@ class _PaletteMapper:
         flat = np.concatenate([palette, np.repeat(palette[:1], 256 - len(palette), axis=0)])
         self._palette_bytes = flat.ravel().tolist()
 
-    def image(self, frame: np.ndarray) -> Image.Image:
-        """The frame as a ``P`` image over the palette."""
+    def indices(self, frame: np.ndarray) -> np.ndarray:
+        """The ``(height, width)`` uint8 palette indices of an RGB frame (or part of one)."""
         packed = _packed(frame)
         unknown = np.unique(packed[~self._known[packed]])
         if unknown.size:
@@ -181,8 +189,23 @@ class _PaletteMapper:
             distances = ((rgb[:, None, :] - self._palette[None, :, :]) ** 2).sum(axis=2)
             self._lookup[unknown] = distances.argmin(axis=1)
             self._known[unknown] = True
-        height, width = frame.shape[:2]
-        image = Image.frombuffer("P", (width, height), self._lookup[packed].tobytes(), "raw",
-                                 "P", 0, 1)
+        return self._lookup[packed].reshape(frame.shape[:2])
+
+    def image(self, indices: np.ndarray) -> Image.Image:
+        """A ``P`` image of palette indices over the palette."""
+        height, width = indices.shape
+        image = Image.frombuffer("P", (width, height), np.ascontiguousarray(indices).tobytes(),
+                                 "raw", "P", 0, 1)
         image.putpalette(self._palette_bytes)
         return image
+
+
+def _changed_box(frame: np.ndarray, previous: np.ndarray) -> tuple[slice, slice] | None:
+    """The ``(rows, columns)`` slices of the rectangle where two frames differ, or None."""
+    height = frame.shape[0]
+    differs = frame.reshape(height, -1) != previous.reshape(height, -1)
+    rows = np.flatnonzero(differs.any(axis=1))
+    if rows.size == 0:
+        return None
+    columns = np.flatnonzero(differs[rows[0]:rows[-1] + 1].any(axis=0)) // 3
+    return slice(rows[0], rows[-1] + 1), slice(columns[0], columns[-1] + 1)

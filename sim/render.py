@@ -19,7 +19,8 @@ space, after projecting world points with the camera's view and projection matri
 
 Cost: ``getCameraImage`` is the floor of each frame; everything else is cached. The
 header, legend and caption band images are drawn once per distinct text, and the cell
-numbers and the page colour outside the map form one static overlay, pasted per frame.
+numbers are a static overlay, pasted per frame in a few small pieces. Around the map the
+view keeps the renderer's white.
 """
 
 from __future__ import annotations
@@ -55,7 +56,7 @@ MIN_VIEW_ASPECT, MAX_VIEW_ASPECT = 0.45, 1.25
 #: Lines of narration the caption band holds; longer sentences get a smaller font.
 CAPTION_LINES = 3
 #: Colours of the frame around the map view, as 8-bit RGB.
-PAGE = (246, 247, 249)
+LEGEND_BACKGROUND = (242, 243, 246)
 INK = (52, 56, 64)
 BAND = (30, 35, 45)
 BAND_TEXT = (250, 250, 250)
@@ -67,7 +68,7 @@ _ROUTE_WIDTH, _ARROW_SIZE, _ROUTE_Z = 0.07, 0.24, 0.006
 #: Smallest scale of the text (header, legend, caption) relative to a 480-pixel frame.
 _MIN_TEXT_SCALE = 0.75
 #: Smallest cell, in pixels, that gets its id written on it, and an arrowhead on the route.
-_MIN_LABELLED_CELL = 30
+_MIN_LABELLED_CELL = 26
 _MIN_ARROW_CELL = 20
 #: Light from above and a little south-east: tops are lit almost fully (ambient + diffuse
 #: close to 1, so the tile colours show as given), walls facing the camera a little less.
@@ -141,23 +142,6 @@ def _map_box(scene: Scene) -> np.ndarray:
     top = max(OBSTACLE_HEIGHT, WALL_HEIGHT)
     return np.array([[x, y, z] for x in (-WALL_THICKNESS, width + WALL_THICKNESS)
                      for y in (-WALL_THICKNESS, height + WALL_THICKNESS) for z in (0.0, top)])
-
-
-def _convex_hull(points: np.ndarray) -> list[tuple[float, float]]:
-    """The convex hull of 2-D points, counter-clockwise (Andrew's monotone chain)."""
-    ordered = sorted(map(tuple, np.asarray(points, dtype=float)))
-
-    def half(sequence: list[tuple[float, float]]) -> list[tuple[float, float]]:
-        chain: list[tuple[float, float]] = []
-        for point in sequence:
-            while len(chain) >= 2 and ((chain[-1][0] - chain[-2][0]) * (point[1] - chain[-2][1])
-                                       - (chain[-1][1] - chain[-2][1])
-                                       * (point[0] - chain[-2][0])) <= 0:
-                chain.pop()
-            chain.append(point)
-        return chain[:-1]
-
-    return half(ordered) + half(ordered[::-1])
 
 
 def _look_at(eye: np.ndarray, target: np.ndarray, up: np.ndarray) -> np.ndarray:
@@ -372,7 +356,8 @@ class Renderer:
         rgb = self._render_image()
         frame = Image.new("RGB", (self.width, self.height))
         view = rgb.convert("RGB")
-        view.paste(self._overlay, (0, 0), self._overlay)
+        for piece, position in self._overlay:
+            view.paste(piece, position, piece)
         self._draw_trail(view, robot_xy, trail)
         frame.paste(self._header(step_label), (0, 0))
         frame.paste(view, (0, self.view_top))
@@ -460,7 +445,8 @@ class Renderer:
                 used = pad
             rows[-1].append(index)
             used += item_width + gap
-        legend = Image.new("RGB", (self.camera.width, 2 * pad + row_height * len(rows)), PAGE)
+        legend = Image.new("RGB", (self.camera.width, 2 * pad + row_height * len(rows)),
+                           LEGEND_BACKGROUND)
         draw = ImageDraw.Draw(legend)
         for row_number, row in enumerate(rows):
             row_width = sum(widths[i] for i in row) + gap * (len(row) - 1)
@@ -475,37 +461,30 @@ class Renderer:
                 x += widths[index] + gap
         return legend
 
-    def _draw_overlay(self) -> Image.Image:
-        """The static RGBA overlay of the map view: page colour and cell numbers.
+    def _draw_overlay(self) -> list[tuple[Image.Image, tuple[int, int]]]:
+        """The cell numbers, as RGBA pieces to paste on the map view, with their positions.
 
-        The static scene is rendered once with its segmentation mask: pixels outside the
-        map that show no body get the page colour, and each cell number is kept only where
-        its own floor (or obstacle top) is seen, so a box never carries a number of the
-        floor behind it.
+        The static scene is rendered once with its segmentation mask, and each cell number
+        is kept only where its own floor (or obstacle top) is seen, so a box never carries
+        a number of the floor behind it. The numbers are cut into one piece per band of
+        rows, since pasting costs in proportion to the area pasted.
         """
         grid_map, camera = self.scene.grid_map, self.camera
+        if self._cell_pixels < _MIN_LABELLED_CELL:
+            return []
         _, segmentation = self.render_view(segmentation=True)
-        overlay = np.zeros((camera.height, camera.width, 4), dtype=np.uint8)
-        # No body is seen on the corridor floor either, so the page is what lies outside
-        # the outline of the map and its wall.
-        outline = Image.new("L", (camera.width, camera.height), 0)
-        ImageDraw.Draw(outline).polygon(_convex_hull(camera.project(_map_box(self.scene))), fill=1)
-        overlay[(segmentation < 0) & (np.asarray(outline) == 0)] = (*PAGE, 255)
-        cell_pixels = self._cell_pixels
-        if cell_pixels >= _MIN_LABELLED_CELL:
-            labels = Image.new("RGBA", (camera.width, camera.height), (0, 0, 0, 0))
-            owner = np.full((camera.height, camera.width), -2, dtype=np.int64)
-            draw = ImageDraw.Draw(labels)
-            font = _font(int(min(14, max(9, round(cell_pixels * 0.16)))))
-            floor = np.fromiter(self.scene.floor_bodies, dtype=np.int64)
-            for cell in range(grid_map.num_cells):
-                self._draw_cell_label(draw, owner, font, cell)
-            alpha = np.asarray(labels)[:, :, 3]
-            seen = np.where(owner == -1, np.isin(segmentation, floor) | (segmentation < 0),
-                            owner == segmentation)
-            visible = (alpha > 0) & seen
-            overlay[visible] = np.asarray(labels)[visible]
-        return Image.fromarray(overlay, "RGBA")
+        labels = Image.new("RGBA", (camera.width, camera.height), (0, 0, 0, 0))
+        owner = np.full((camera.height, camera.width), -2, dtype=np.int64)
+        draw = ImageDraw.Draw(labels)
+        font = _font(int(min(14, max(9, round(self._cell_pixels * 0.16)))))
+        for cell in range(grid_map.num_cells):
+            self._draw_cell_label(draw, owner, font, cell)
+        # The corridor is the bare floor: no body is seen there (-1).
+        floor = np.fromiter((*self.scene.floor_bodies, -1), dtype=np.int64)
+        seen = np.where(owner == -1, np.isin(segmentation, floor), owner == segmentation)
+        overlay = np.asarray(labels).copy()
+        overlay[~seen] = 0
+        return _pieces(overlay)
 
     def _draw_cell_label(self, draw: ImageDraw.ImageDraw, owner: np.ndarray,
                          font: ImageFont.FreeTypeFont, cell: int) -> None:
@@ -541,6 +520,19 @@ _LABEL_COLOURS = {
     "DESTINATION": (222, 232, 255, 255),
     "OBSTACLE": (150, 152, 160, 255),
 }
+
+
+def _pieces(overlay: np.ndarray) -> list[tuple[Image.Image, tuple[int, int]]]:
+    """An RGBA overlay cut into the bounding boxes of its bands of non-transparent rows."""
+    rows = np.flatnonzero(overlay[:, :, 3].any(axis=1))
+    pieces = []
+    for band in np.split(rows, np.flatnonzero(np.diff(rows) > 1) + 1) if rows.size else []:
+        top, bottom = int(band[0]), int(band[-1]) + 1
+        columns = np.flatnonzero(overlay[top:bottom, :, 3].any(axis=0))
+        left, right = int(columns[0]), int(columns[-1]) + 1
+        piece = Image.fromarray(np.ascontiguousarray(overlay[top:bottom, left:right]), "RGBA")
+        pieces.append((piece, (left, top)))
+    return pieces
 
 
 def _draw_swatch(draw: ImageDraw.ImageDraw, kind: str, box: tuple[float, ...],

@@ -3,7 +3,7 @@ import pybullet as p
 import pytest
 
 from planning import CellKind, load_map, parse_map
-from sim.render import PAGE, ROUTE, TRAIL, Renderer, frame_camera, route_mesh, wrap_text
+from sim.render import ROUTE, TRAIL, Renderer, frame_camera, route_mesh, wrap_text
 from sim.render import _font as font_of_size
 from sim.scene import COLOURS, build_scene, cell_center
 
@@ -83,7 +83,7 @@ def test_route_is_drawn_through_the_cell_centres_and_the_page_around(renderer, f
     # A cell off the route shows no violet at its centre.
     off_route = view_pixel(renderer, frame, (*cell_center(grid_map, 24), 0.0))
     assert np.abs(off_route - lit(COLOURS["corridor"])).max() <= 3
-    assert tuple(frame[renderer.view_top + 2, 2]) == PAGE
+    assert tuple(frame[renderer.view_top + 2, 2]) == (255, 255, 255)  # around the map
 
 
 def test_trail_is_drawn_and_hidden_under_the_robot(renderer, frame):
