@@ -16,7 +16,7 @@ from dataclasses import dataclass
 from explanation.conflicts import ELEMENTS, explanation_or_reason, route_cells
 from explanation.errors import PreferenceError, suggestion
 from explanation.preference import Corpus, Preference, Specificity
-from planning import Objective, Plan, route_statistics
+from planning import GridMap, Objective, Plan, route_statistics
 
 __all__ = ["DEFAULTS", "Choice", "Prompt", "element_prompt", "parse_changes", "parse_element",
            "route_summary", "yes_no_prompt"]
@@ -122,7 +122,7 @@ def yes_no_prompt(question: str) -> Prompt:
                   inline=True)
 
 
-def parse_element(grid_map, name: str, value: str) -> str:
+def parse_element(grid_map: GridMap, name: str, value: str) -> str:
     """``value`` checked as the preference element ``name`` on ``grid_map``, normalised.
 
     Raises:
@@ -148,7 +148,7 @@ def route_summary(plan: Plan) -> str:
             "crowded entries are expected")
 
 
-def parse_changes(grid_map, text: str) -> dict[str, str]:
+def parse_changes(grid_map: GridMap, text: str) -> dict[str, str]:
     """An update typed as ``objective=safest, locality=global``: element -> checked value.
 
     Raises:

@@ -64,6 +64,11 @@ def _sentence(text: str) -> str:
     return text if text.endswith((".", "?", "!")) else text + "."
 
 
+def _not_understood(text: str, prompt: Prompt) -> str:
+    opening = f"Sorry, I did not understand '{text}'" if text else "Please choose"
+    return f"{opening}; {prompt.valid_replies()}."
+
+
 class _Rejected(Exception):
     """A reply the current prompt does not accept; its message says why."""
 
@@ -228,8 +233,7 @@ class Session:
                 raise _Rejected(_sentence(str(error))) from None
             self._submit()
         else:
-            raise _Rejected(f"Sorry, I did not understand '{text}'; "
-                            f"{self._prompt.valid_replies()}.")
+            raise _Rejected(_not_understood(text, self._prompt))
 
     def _on_update_value(self, text: str) -> None:
         self._draft[self._element] = self._element_value(text)
@@ -367,13 +371,13 @@ class Session:
                 return parse_element(self.grid_map, self._element, text)
             except PreferenceError as error:
                 raise _Rejected(f"{error}; {self._prompt.valid_replies()}.") from None
-        raise _Rejected(f"Sorry, I did not understand '{text}'; "
-                        f"{self._prompt.valid_replies()}.")
+        raise _Rejected(_not_understood(text, self._prompt))
 
     def _yes(self, text: str) -> bool:
         choice = self._prompt.match(text)
         if choice is None:
-            raise _Rejected(f"Please answer yes or no (you wrote '{text}').")
+            raise _Rejected(f"Please answer yes or no (you wrote '{text}')." if text
+                            else "Please answer yes or no.")
         return choice.value == "yes"
 
     def _say(self, text: str, plan: int | None = None) -> None:

@@ -1,6 +1,8 @@
 """The dialogue state machine: elicitation, questions, the three conflicts, plan conflicts."""
 
 import pytest
+from hypothesis import HealthCheck, given, settings
+from hypothesis import strategies as st
 
 from explanation import Preference
 from explanation.conflicts import (
@@ -371,3 +373,33 @@ def test_an_empty_explanation_still_takes_typed_questions():
     assert texts(turn)[0].startswith("The robot moves west in grid 12, because it is part of "
                                      "the optimal robotic plan to achieve the safest route")
     assert session.state is State.QUESTION
+
+
+# -- any replies at all: never a crash, every reply recorded, a valid prompt after each ----------
+REPLIES = ["", "1", "2", "3", "4", "5", "6", "12", "yes", "no", "y", "n", "done", "cancel",
+           "safest", "global", "critical", "landmark", "region:nowhere", "position:15",
+           "segment:start-landmark", "objective=safest", "locality=position:15",
+           "corpus=egocentric, specificity=critical", "speed=fast", "What does the robot do?",
+           "What does the robot do in grid 12?", "What if grid 13 were blocked?", "hello"]
+
+
+@settings(max_examples=200, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+@given(replies=st.lists(st.sampled_from(REPLIES), max_size=40))
+def test_any_replies_keep_the_session_consistent(paper_map, replies):
+    session = Session(paper_map)
+    session.start()
+    given_replies = []
+    for reply in replies:
+        if session.is_finalized:
+            break
+        turn = session.reply(reply)
+        given_replies.append(" ".join(reply.split()))
+        assert (turn.prompt is None) == session.is_finalized
+        if turn.prompt is not None:
+            assert turn.messages[-1].text == turn.prompt.render()
+        if turn.rejected:
+            assert turn.messages[0].text == turn.rejected
+    assert [m.text for m in session.messages if m.role is Role.USER] == given_replies
+    assert all(record.conflict.kind in ConflictKind for record in session.updates)
+    if session.preference is not None:
+        assert session.plan.objective is session.preference.objective
