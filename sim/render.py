@@ -34,6 +34,7 @@ from dataclasses import dataclass
 import numpy as np
 from PIL import Image, ImageDraw, ImageFont
 
+from planning import CellKind
 from sim.scene import (
     CELL_SIZE,
     COLOURS,
@@ -69,6 +70,8 @@ _ROUTE_WIDTH, _ARROW_SIZE, _ROUTE_Z = 0.07, 0.24, 0.006
 _MIN_TEXT_SCALE = 0.75
 #: Smallest cell, in pixels, that gets its id written on it, and an arrowhead on the route.
 _MIN_LABELLED_CELL = 26
+#: Smallest cell, in pixels, whose start or destination also gets its letter, S or D.
+_MIN_LETTERED_CELL = 40
 _MIN_ARROW_CELL = 20
 #: Light from above and a little south-east: tops are lit almost fully (ambient + diffuse
 #: close to 1, so the tile colours show as given), walls facing the camera a little less.
@@ -490,6 +493,9 @@ class Renderer:
                          font: ImageFont.FreeTypeFont, cell: int) -> None:
         """Write ``cell``'s id in its north-west corner, and S or D in the north-east one.
 
+        The letter is left out on cells under ``_MIN_LETTERED_CELL`` pixels, where the two
+        would touch; the blue tile and the legend tell the start and destination apart.
+
         ``owner`` records, per pixel of the label's box, the body that must be seen there
         for the label to show: -1 for any floor body, else the obstacle's body id.
         """
@@ -500,10 +506,11 @@ class Renderer:
         z = OBSTACLE_HEIGHT if obstacle is not None else _ROUTE_Z
         inset = 0.5 - 0.08
         west, east = self.camera.project([[x - inset, y + inset, z], [x + inset, y + inset, z]])
-        colour = _LABEL_COLOURS.get(kind.name, _LABEL_COLOURS["CORRIDOR"])
+        colour = _LABEL_COLOURS[kind]
         texts = [(west, str(cell), "la")]
-        if kind.name in ("START", "DESTINATION"):
-            texts.append((east, kind.name[0], "ra"))
+        is_endpoint = kind in (CellKind.START, CellKind.DESTINATION)
+        if is_endpoint and self._cell_pixels >= _MIN_LETTERED_CELL:
+            texts.append((east, kind.symbol, "ra"))
         for anchor_point, text, anchor in texts:
             box = draw.textbbox(tuple(anchor_point), text, font=font, anchor=anchor)
             draw.text(tuple(anchor_point), text, font=font, fill=colour, anchor=anchor)
@@ -511,14 +518,14 @@ class Renderer:
             owner[top:bottom + 1, left:right + 1] = -1 if obstacle is None else obstacle
 
 
-#: Colours of the cell numbers, by cell kind name (RGBA).
+#: Colours of the cell numbers, by cell kind (RGBA): grey on white, pale on red and blue.
 _LABEL_COLOURS = {
-    "CORRIDOR": (128, 134, 146, 255),
-    "LANDMARK": (128, 134, 146, 255),
-    "CROWDED": (255, 222, 218, 255),
-    "START": (222, 232, 255, 255),
-    "DESTINATION": (222, 232, 255, 255),
-    "OBSTACLE": (150, 152, 160, 255),
+    CellKind.CORRIDOR: (128, 134, 146, 255),
+    CellKind.LANDMARK: (128, 134, 146, 255),
+    CellKind.CROWDED: (255, 222, 218, 255),
+    CellKind.START: (222, 232, 255, 255),
+    CellKind.DESTINATION: (222, 232, 255, 255),
+    CellKind.OBSTACLE: (150, 152, 160, 255),
 }
 
 
