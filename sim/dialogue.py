@@ -28,8 +28,6 @@ from planning import SlipKind
 from sim.commands.plan import draw_route, plan_document
 from sim.output import atomic_write_json, prepare_output_folder
 
-_LIST_ITEM = re.compile(r"\s*(\d+\.\s+)?")
-
 __all__ = ["EndOfInput", "add_run_arguments", "default_output_folder", "finish_run",
            "output_folder", "print_turn", "read_replies", "talk", "transcript_document"]
 
@@ -102,6 +100,10 @@ def read_replies(stream: TextIO, echo: TextIO | None) -> Iterator[str]:
         if echo is not None:
             echo.write(f"> {reply}\n")
         yield reply
+
+
+#: The indentation and list number ("  2. ") that a wrapped line continues under.
+_LIST_ITEM = re.compile(r"\s*(\d+\.\s+)?")
 
 
 def _wrap(text: str, width: int | None) -> str:
