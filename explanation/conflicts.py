@@ -89,13 +89,20 @@ class Conflict:
     changed: tuple[str, ...]
 
     def describe(self) -> str:
-        """The change in words: "You changed the locality from global to region:alleyways."."""
+        """The change in words, and what it means for the plan (section III-E).
+
+        Example: "You changed the locality from global to region:alleyways; the objective is
+        still the shortest route, so the plan stays the same."
+        """
         if not self.changed:
             return f"Your preference stays {self.current}."
         before, after = self.current.to_dict(), self.updated.to_dict()
         parts = [f"the {name} from {before[name]} to {after[name]}" for name in self.changed]
         listed = parts[0] if len(parts) == 1 else ", ".join(parts[:-1]) + " and " + parts[-1]
-        return f"You changed {listed}."
+        if self.kind is ConflictKind.HARD:
+            return f"You changed {listed}, which needs a new plan."
+        return (f"You changed {listed}; the objective is still {self.current.objective.phrase}, "
+                "so the plan stays the same.")
 
 
 def _locality_key(locality: Locality, grid_map: GridMap) -> tuple:

@@ -153,8 +153,9 @@ def test_soft_conflict_yes_explains_the_same_plan_anew():
     session = started()
     turn = to_update(session, "locality=global")
     assert texts(turn)[-1] == ("You changed the locality from segment:landmark-destination to "
-                               "global. Do you want to view a different explanation of the "
-                               "same plan? (yes/no)")
+                               "global; the objective is still the shortest route, so the plan "
+                               "stays the same. Do you want to view a different explanation of "
+                               "the same plan? (yes/no)")
     plan = session.plan
     turn = say(session, "yes")
     assert session.plan is plan and len(session.plans) == 1
@@ -180,8 +181,9 @@ def test_hard_conflict_yes_replans_and_explains():
     session = started()
     turn = to_update(session, "objective=safest, locality=global")
     assert texts(turn)[-1] == ("You changed the objective from shortest to safest and the "
-                               "locality from segment:landmark-destination to global. Do you "
-                               "want to re-plan for the new objective? (yes/no)")
+                               "locality from segment:landmark-destination to global, which "
+                               "needs a new plan. Do you want to re-plan for the new objective? "
+                               "(yes/no)")
     turn = say(session, "y")
     assert [route(plan) for plan in session.plans] == [SHORTEST_ROUTE, SAFEST_ROUTE]
     assert texts(turn)[0].startswith("I planned the safest route: 20 -> 21 -> 22")

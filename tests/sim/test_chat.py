@@ -45,8 +45,8 @@ def test_a_whole_dialogue_through_a_pipe(tmp_path):
     assert ("> 1\nThe robot moves east in grid 12, because it is part of the optimal robotic "
             "plan to achieve the shortest route, while taking a different action in grid 12 "
             "cannot guarantee the shortest route.") in out
-    assert ("> objective=safest\nYou changed the objective from shortest to safest. Do you want "
-            "to re-plan for the new objective? (yes/no)\n") in out
+    assert ("> objective=safest\nYou changed the objective from shortest to safest, which needs "
+            "a new plan. Do you want to re-plan for the new objective? (yes/no)\n") in out
     assert out.endswith("The plan is final: the safest route, 20 -> 21 -> 22 -> 17 -> 12 -> 11 "
                         "-> 6 -> 1 -> 2 -> 3 -> 4. The robot will now execute it.\n\n"
                         f"Wrote {tmp_path / 'transcript.json'}\n")

@@ -44,8 +44,9 @@ def test_the_soft_example_moves_from_highways_to_alleyways(tmp_path, capsys):
     assert (update["from"]["locality"], update["to"]["locality"]) == (
         "region:highways", "region:alleyways")
     out = capsys.readouterr().out
-    assert ("You changed the locality from region:highways to region:alleyways. Do you want to "
-            "view a different explanation of the same plan? (yes/no)\n\n> yes\nExplanation:\n"
+    assert ("You changed the locality from region:highways to region:alleyways; the objective is "
+            "still the shortest route, so the plan stays the same. Do you want to view a "
+            "different explanation of the same plan? (yes/no)\n\n> yes\nExplanation:\n"
             "  1. The robot moves north in grid 110.\n"
             "  2. The robot moves north in grid 98.\n\n") in out
 
