@@ -28,7 +28,7 @@ import numpy as np
 __all__ = ["DEFAULT_SIZES", "SECTIONS", "BenchOptions", "Row", "format_row", "run_sections"]
 
 #: The sections, in the order they run.
-SECTIONS = ("planning", "simulation")
+SECTIONS = ("planning", "simulation", "rendering")
 #: Map sizes N of the planning benchmarks (N x N random maps).
 DEFAULT_SIZES = (10, 50, 100, 200, 500, 1000)
 
