@@ -3,7 +3,8 @@ import pybullet as p
 import pytest
 
 from planning import CellKind, load_map, parse_map
-from sim.render import ROUTE, TRAIL, Renderer, frame_camera, route_mesh, wrap_text
+from sim.camera import frame_camera
+from sim.render import ROUTE, TRAIL, Renderer, route_mesh, wrap_text
 from sim.render import _font as font_of_size
 from sim.scene import COLOURS, build_scene, cell_center
 
@@ -55,8 +56,10 @@ def test_the_width_sets_the_scale(paper_scene):
     small = Renderer(paper_scene, SHORTEST_ROUTE, width=240)
     frame = small.capture((0.5, 0.5), [], CAPTION, "step 1 of 9")
     assert frame.shape == (small.height, 240, 3)
-    for body in small.route_bodies:
-        p.removeBody(body, physicsClientId=paper_scene.client)
+    bodies = p.getNumBodies(physicsClientId=paper_scene.client)
+    small.remove_route()
+    assert p.getNumBodies(physicsClientId=paper_scene.client) == bodies - 1
+    assert small.route_bodies == ()
 
 
 def test_tiles_show_their_kind_colour(renderer, frame):
