@@ -69,9 +69,24 @@ def _rgb(colour: Sequence[float]) -> tuple[int, int, int]:
 
 
 @functools.lru_cache(maxsize=32)
-def _font(size: int) -> ImageFont.ImageFont | ImageFont.FreeTypeFont:
-    """Pillow's bundled scalable font at ``size`` pixels (Pillow >= 10.1 with FreeType)."""
-    return ImageFont.load_default(size=size)
+def _font(size: int) -> ImageFont.FreeTypeFont:
+    """Pillow's bundled scalable font (Aileron) at ``size`` pixels.
+
+    Raises:
+        RuntimeError: when this Pillow cannot scale its font (older than 10.1, or built
+            without FreeType), which would leave captions in an unreadable 11-pixel font.
+    """
+    try:
+        font = ImageFont.load_default(size=size)
+    except TypeError:  # Pillow < 10.1 has no size argument
+        font = None
+    if not isinstance(font, ImageFont.FreeTypeFont):
+        import PIL
+
+        raise RuntimeError(f"the GIF's text needs Pillow 10.1 or later with FreeType; found "
+                           f"Pillow {PIL.__version__}: run 'pip install -U pillow', or pass "
+                           "--no-gif")
+    return font
 
 
 def wrap_text(text: str, font: ImageFont.FreeTypeFont, width: float) -> list[str]:

@@ -72,8 +72,6 @@ OBSTACLE_HEIGHT = 0.5
 #: Height and thickness of the border wall (outside the map's square), in metres.
 WALL_HEIGHT = 0.3
 WALL_THICKNESS = 0.1
-#: Fraction of a cell a tile covers (the renderer draws the grid lines, so tiles touch).
-TILE_FRACTION = 1.0
 #: Width of the grid lines drawn between cells, in metres: at least this, and at least
 #: ``GRID_LINE_PER_CELL`` per cell of the map's longer side, so that a line stays about one
 #: pixel wide in a 480-pixel view of a big map (a thinner one breaks up into dashes).
@@ -200,8 +198,8 @@ def build_scene(client: int, grid_map: GridMap) -> Scene:
     """Create the scene of ``grid_map`` in the PyBullet client ``client``.
 
     The client is expected to be fresh or to hold only the robot; gravity and the time step
-    are the caller's. Building a 50x50 map takes a few milliseconds: tiles of one colour
-    are one mesh, and the obstacles share one box shape.
+    are the caller's. A 50x50 map takes about 0.1 s, nearly all of it one body per obstacle
+    (they share one box shape); the tiles of one colour are a single mesh.
     """
     import pybullet as p
 
@@ -274,9 +272,9 @@ def add_floor_mesh(client: int, mesh: tuple[np.ndarray, np.ndarray],
 
 
 def _tile_mesh(grid_map: GridMap, cells: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    """Two upward-facing triangles per cell, each tile inset to ``TILE_FRACTION``."""
+    """Two upward-facing triangles per cell, covering the whole cell."""
     rows, cols = np.divmod(cells, grid_map.num_cols)
-    half = TILE_FRACTION * CELL_SIZE / 2
+    half = CELL_SIZE / 2
     centre_x = (cols + 0.5) * CELL_SIZE
     centre_y = (grid_map.num_rows - rows - 0.5) * CELL_SIZE
     return _rectangles_mesh(np.stack([centre_x - half, centre_y - half,
