@@ -17,7 +17,7 @@ Scene contents (the paper's Figure 2 colours):
       is that white). Drawing a white tile on every corridor cell would look the same and
       cost about 40 % of each frame: the renderer's cost is per shaded pixel;
     * visual-only floor tiles, merged into one mesh per colour so that a 50x50 map is a
-      handful of bodies: red crowded passage, blue start and destination; a gold star on
+      handful of bodies: red crowded passage, blue start and destination; a yellow star on
       each landmark (a white cell); thin grey grid lines between the cells;
     * obstacles as near-black 1 m boxes with collision shapes (the robot bumps into them);
     * a border wall around the map, with collision shapes.
@@ -92,7 +92,7 @@ COLOURS: Mapping[str, tuple[float, float, float, float]] = MappingProxyType({
     "corridor": (1.0, 1.0, 1.0, 1.0),
     "crowded": (0.85, 0.16, 0.15, 1.0),
     "endpoint": (0.16, 0.38, 0.86, 1.0),
-    "landmark": (1.0, 0.76, 0.05, 1.0),
+    "landmark": (1.0, 0.84, 0.12, 1.0),
     "obstacle": (0.10, 0.10, 0.12, 1.0),
     "wall": (0.30, 0.31, 0.34, 1.0),
     "grid": (0.62, 0.64, 0.68, 1.0),
