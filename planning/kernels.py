@@ -22,13 +22,16 @@ has the same fixed point and the same minimising moves as ``V(s) = min_a Q(s, a)
 
 from __future__ import annotations
 
+import heapq
+
 import numba
 import numpy as np
 
 __all__ = [
     "bellman_residual",
     "bfs_order",
-    "level_correction",
+    "dijkstra_order",
+    "equal_split_sweeps",
     "optimal_sweeps",
     "policy_order",
     "policy_residual",
@@ -64,10 +67,53 @@ def bfs_order(neighbours, free, source, distances, order):  # pragma: no cover -
 
 
 @numba.njit(**_JIT)
-def _neighbourhood(neighbours, entry_cost, values, cell):  # pragma: no cover - compiled
-    """The four neighbours' ``U`` (0 where blocked) and blocked flags (1.0 where blocked)."""
+def dijkstra_order(neighbours, free, source, entry_cost, costs, order):  # pragma: no cover
+    """Deterministic cheapest costs to ``source``: entering a cell costs ``1 + entry_cost``.
+
+    The relaxed problem without slips (Dijkstra with a binary heap); a good starting
+    value and sweep order for a crowd weight > 0, where breadth-first distances mislead.
+    Fills ``costs`` (inf where unreachable) and ``order`` (by increasing cost, ``source``
+    first); returns how many cells were reached.
+    """
+    costs[:] = np.inf
+    costs[source] = 0.0
+    done = np.zeros(costs.shape[0], dtype=np.bool_)
+    heap = [(0.0, source)]
+    count = 0
+    while heap:
+        cost, cell = heapq.heappop(heap)
+        if done[cell]:
+            continue
+        done[cell] = True
+        order[count] = cell
+        count += 1
+        for move in range(4):
+            other = neighbours[cell, move]
+            if other == cell or done[other] or not free[other]:
+                continue
+            through = cost + 1.0 + entry_cost[cell]  # the step from ``other`` enters ``cell``
+            if through < costs[other]:
+                costs[other] = through
+                heapq.heappush(heap, (through, other))
+    return count
+
+
+@numba.njit(**_JIT)
+def _neighbourhood(neighbours, entry_cost, values, cell,
+                   paid=False):  # pragma: no cover - compiled
+    """The four neighbours' ``U`` (0 where blocked) and blocked flags (1.0 where blocked).
+
+    ``paid``: ``values`` already hold ``U = V + entry_cost``.
+    """
     t0, t1, t2, t3 = (neighbours[cell, 0], neighbours[cell, 1], neighbours[cell, 2],
                       neighbours[cell, 3])
+    if paid:
+        u0 = 0.0 if t0 == cell else values[t0]
+        u1 = 0.0 if t1 == cell else values[t1]
+        u2 = 0.0 if t2 == cell else values[t2]
+        u3 = 0.0 if t3 == cell else values[t3]
+        return (u0, u1, u2, u3, 1.0 if t0 == cell else 0.0, 1.0 if t1 == cell else 0.0,
+                1.0 if t2 == cell else 0.0, 1.0 if t3 == cell else 0.0)
     u0 = 0.0 if t0 == cell else values[t0] + entry_cost[t0]
     u1 = 0.0 if t1 == cell else values[t1] + entry_cost[t1]
     u2 = 0.0 if t2 == cell else values[t2] + entry_cost[t2]
@@ -136,6 +182,42 @@ def optimal_sweeps(neighbours, weights, stay_probability, entry_cost, order, val
 
 
 @numba.njit(**_JIT)
+def equal_split_sweeps(neighbours, success_probability, side_probability, stay_probability,
+                       entry_cost, order, after, tolerance, max_sweeps):  # pragma: no cover
+    """``optimal_sweeps`` for slip models whose left, right and back weights are equal.
+
+    Works on ``after = V + entry_cost``. With ``p`` the probability of each sideways or
+    backward slip, ``Q(s, a) = 1 + p_stay U(s) + p * sum_m U(n_m) + (p_int - p) U(n_a)``,
+    so (for ``p_int >= p``) the best move heads for the open neighbour with the smallest
+    ``U``, or into a wall when staying is better: two candidates per cell instead of four.
+    """
+    gain = success_probability - side_probability
+    count = order.shape[0]
+    for sweep in range(max_sweeps):
+        change = 0.0
+        for position in range(count):
+            cell = order[position] if sweep % 2 == 0 else order[count - 1 - position]
+            u0, u1, u2, u3, b0, b1, b2, b3 = _neighbourhood(neighbours, entry_cost, after,
+                                                            cell, True)
+            blocked = b0 + b1 + b2 + b3
+            lowest = min(min(np.inf if b0 else u0, np.inf if b1 else u1),
+                         min(np.inf if b2 else u2, np.inf if b3 else u3))
+            total = 1.0 + side_probability * (u0 + u1 + u2 + u3)
+            here = entry_cost[cell]
+            self_probability = stay_probability + side_probability * blocked
+            value = (total + gain * lowest + self_probability * here) / (1.0 - self_probability)
+            if blocked > 0.0 and self_probability + gain < 1.0:
+                into_wall = self_probability + gain
+                value = min(value, (total + into_wall * here) / (1.0 - into_wall))
+            value += here
+            change = max(change, abs(value - after[cell]))
+            after[cell] = value
+        if change < tolerance:
+            return sweep + 1
+    return max_sweeps
+
+
+@numba.njit(**_JIT)
 def bellman_residual(neighbours, weights, stay_probability, entry_cost, order, values,
                      q_values):  # pragma: no cover - compiled
     """Fill ``q_values[s, a]`` for the cells in ``order``; return ``max |min_a Q - V|``."""
@@ -151,60 +233,6 @@ def bellman_residual(neighbours, weights, stay_probability, entry_cost, order, v
             best = min(best, q)
         residual = max(residual, abs(best - values[cell]))
     return residual
-
-
-@numba.njit(**_JIT)
-def level_correction(neighbours, weights, stay_probability, entry_cost, order, values,
-                     distances, diagonal, lower, upper, right_side):  # pragma: no cover
-    """Add to ``values`` the error correction that is constant on each BFS level.
-
-    Aggregation (Bertsekas and Castanon, "Adaptive aggregation methods for infinite
-    horizon dynamic programming", IEEE TAC 1989): for the greedy policy ``pi`` of
-    ``values`` the error ``e = V_pi - V`` solves ``(I - P_pi) e = T_pi V - V``.
-    Restricting ``e`` to a constant ``y[l]`` on each breadth-first level ``l`` and
-    summing the equations over a level gives a tridiagonal system (one move changes the
-    distance by at most one), with ``y[0] = 0`` at the destination. Gauss-Seidel removes
-    the rough part of the error fast but moves this smooth part by a few levels per
-    sweep. The four work arrays hold ``max distance + 1`` floats. Returns False (and
-    changes nothing) when the coarse system is singular.
-    """
-    diagonal[:] = 0.0
-    lower[:] = 0.0
-    upper[:] = 0.0
-    right_side[:] = 0.0
-    for position in range(order.shape[0]):
-        cell = order[position]
-        level = distances[cell]
-        around = _neighbourhood(neighbours, entry_cost, values, cell)
-        _, move = _best_move(neighbours, weights, stay_probability, entry_cost, values, cell)
-        backed = _backed_move(weights, stay_probability, entry_cost, values, cell, move, 1.0,
-                              around)
-        right_side[level] += backed - values[cell]
-        for direction in range(4):
-            step = distances[neighbours[cell, direction]] - level
-            if step < 0:
-                lower[level] -= weights[move, direction]
-            elif step > 0:
-                upper[level] -= weights[move, direction]
-    levels = diagonal.shape[0]
-    for level in range(1, levels):
-        diagonal[level] = -(lower[level] + upper[level])
-    # Thomas algorithm on levels 1..L; y[0] = 0 drops lower[1].
-    for level in range(2, levels):
-        if diagonal[level - 1] <= 1e-300:
-            return False
-        factor = lower[level] / diagonal[level - 1]
-        diagonal[level] -= factor * upper[level - 1]
-        right_side[level] -= factor * right_side[level - 1]
-    for level in range(levels - 1, 0, -1):
-        if diagonal[level] <= 1e-300:
-            return False
-        following = right_side[level + 1] if level + 1 < levels else 0.0
-        right_side[level] = (right_side[level] - upper[level] * following) / diagonal[level]
-    for position in range(order.shape[0]):
-        cell = order[position]
-        values[cell] += right_side[distances[cell]]
-    return True
 
 
 @numba.njit(**_JIT)

@@ -38,7 +38,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from planning.errors import PolicyError, UnreachableDestinationError
-from planning.mdp import Action, GridMDP, Objective
+from planning.mdp import Action, GridMDP, Objective, SlipKind
 from planning.statistics import policy_values, slip_tables, use_kernel
 
 __all__ = ["RESIDUAL_TOLERANCE", "TIE_TOLERANCE", "Plan", "evaluate_policy", "solve"]
@@ -155,11 +155,10 @@ def evaluate_policy(mdp: GridMDP, policy: object, objective: Objective,
     return Plan(mdp, objective, weight, values, q_values, codes, optimal)
 
 
-def _reachable(mdp: GridMDP, distances: np.ndarray | None = None) -> np.ndarray:
+def _reachable(mdp: GridMDP, reachable: np.ndarray | None = None) -> np.ndarray:
     """Boolean mask of the cells that can reach the destination; raises if the start cannot."""
-    if distances is None:
-        distances = mdp.distances_to_destination()
-    reachable = distances >= 0
+    if reachable is None:
+        reachable = mdp.distances_to_destination() >= 0
     if not reachable[mdp.start]:
         raise UnreachableDestinationError(
             f"the destination (cell {mdp.destination}) cannot be reached from the start "
@@ -174,7 +173,7 @@ def _numpy_iteration(mdp: GridMDP, weight: float,
     Returns the values, the Q-values and the certified Bellman residual.
     """
     distances = mdp.distances_to_destination()
-    reachable = _reachable(mdp, distances)
+    reachable = _reachable(mdp, distances >= 0)
     inside = reachable.copy()
     inside[mdp.destination] = False
     cells = np.flatnonzero(inside)
@@ -203,26 +202,50 @@ def _numpy_iteration(mdp: GridMDP, weight: float,
 
 def _kernel_iteration(mdp: GridMDP, weight: float,
                       tolerance: float) -> tuple[np.ndarray, np.ndarray, float]:
-    """Compiled Gauss-Seidel value iteration in BFS order, certified by the residual."""
+    """Compiled Gauss-Seidel value iteration, certified by the Bellman residual.
+
+    Starting values and sweep order: breadth-first distances for ``w = 0``, otherwise
+    the cheapest deterministic costs (Dijkstra, entering a cell costs ``1 + w crowded``),
+    both divided by the expected progress per step ``p_intended - p_back``.
+    """
     from planning import kernels
 
-    distances = np.empty(mdp.num_cells, dtype=np.int64)
-    order = np.empty(mdp.num_cells, dtype=np.int64)
-    count = kernels.bfs_order(mdp.neighbours, mdp.free, mdp.destination, distances, order)
-    _reachable(mdp, distances)
-    order = order[1:count]  # the destination is first; its value stays 0
-    tables = slip_tables(mdp.transition_model)
     entry_cost = weight * mdp.crowded
-    values = distances.astype(np.float64)
-    values[distances < 0] = np.inf
+    order = np.empty(mdp.num_cells, dtype=np.int64)
+    if weight == 0:
+        distances = np.empty(mdp.num_cells, dtype=np.int64)
+        count = kernels.bfs_order(mdp.neighbours, mdp.free, mdp.destination, distances,
+                                  order)
+        values = np.where(distances >= 0, distances, np.inf)
+    else:
+        values = np.empty(mdp.num_cells)
+        count = kernels.dijkstra_order(mdp.neighbours, mdp.free, mdp.destination,
+                                       entry_cost, values, order)
+    _reachable(mdp, np.isfinite(values))
+    order = order[1:count]  # the destination is first; its value stays 0
+    model = mdp.transition_model
+    progress = model.success_probability - model.probability(SlipKind.BACK)
+    values /= progress if progress > 0 else 1.0
+    tables = slip_tables(model)
+    side = model.probability(SlipKind.LEFT)
+    equal_split = (model.left_weight == model.right_weight == model.back_weight
+                   and model.success_probability > side)
     q_values = np.full((mdp.num_cells, 4), np.inf)
     q_values[mdp.destination] = 0.0
-    model = (mdp.neighbours, tables.weights, tables.stay_probability, entry_cost, order,
-             values)
     sweep_tolerance = tolerance / 2
     while True:
-        kernels.optimal_sweeps(*model, sweep_tolerance, _MAX_SWEEPS)
-        residual = kernels.bellman_residual(*model, q_values)
+        if equal_split:
+            after = values + entry_cost
+            kernels.equal_split_sweeps(mdp.neighbours, model.success_probability, side,
+                                       tables.stay_probability, entry_cost, order, after,
+                                       sweep_tolerance, _MAX_SWEEPS)
+            values = after - entry_cost
+        else:
+            kernels.optimal_sweeps(mdp.neighbours, tables.weights, tables.stay_probability,
+                                   entry_cost, order, values, sweep_tolerance, _MAX_SWEEPS)
+        residual = kernels.bellman_residual(mdp.neighbours, tables.weights,
+                                            tables.stay_probability, entry_cost, order,
+                                            values, q_values)
         if residual <= tolerance:
             return values, q_values, float(residual)
         sweep_tolerance /= 4

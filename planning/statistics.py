@@ -39,7 +39,7 @@ __all__ = [
 
 #: Maps with at least this many cells use the compiled kernels (Numba); smaller maps
 #: never import Numba, so they start fast.
-KERNEL_MIN_CELLS = 4096
+KERNEL_MIN_CELLS = 1024
 _DENSE_LIMIT = 1200  # states up to which a dense direct solve is the fastest exact method
 _RESIDUAL_TOLERANCE = 1e-12
 _MAX_SWEEPS = 1_000_000

@@ -91,7 +91,8 @@ def _goal(size: int, objective: Objective, seconds: float, peak: float) -> str:
 
 def _warm_up() -> None:
     """Compile (or load from cache) the kernels, so no row pays Numba's start-up."""
-    plan_once(random_map(12, 0), Objective.SHORTEST, kernel=True)
+    for objective in _OBJECTIVES:
+        plan_once(random_map(12, 0), objective, kernel=True)
 
 
 def rows(options: BenchOptions) -> Iterator[Row]:

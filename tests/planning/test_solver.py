@@ -1,0 +1,226 @@
+"""The exact SSP planner: hand-computed values, both backends, errors, external policies.
+
+Hand derivations use the default slip model: the intended move 0.8; stay, left, right and
+back 0.05 each; a slip into a wall or off the map stays.
+
+Corridor ``S . D`` (cells 0, 1, 2), moving east everywhere:
+  from 0: reach 1 with 0.8; stay with 0.2 (stay 0.05, both sideways 0.1, back 0.05 into
+  the west edge);
+  from 1: reach D with 0.8; stay with 0.15 (stay, both sideways); back to 0 with 0.05.
+  With ``w`` the crowd weight and cell 1 crowded (``S x D``), every step that ends in 1
+  costs ``1 + w``:
+    V0 = 1 + 0.8 (w + V1) + 0.2 V0            => V0 = 1.25 + w + V1
+    V1 = 1 + 0.15 (w + V1) + 0.05 V0          => 0.8 V1 = 1.0625 + 0.2 w
+  so V1 = 1.328125 + 0.25 w and V0 = 2.578125 + 1.25 w.
+  Q at cell 1: north (and south, by symmetry) stays with 0.8 + 0.05 (back) + 0.05 (stay),
+  slips west 0.05 and east 0.05: Q = 1 + 0.9 V1 + 0.05 V0 = 2.32421875 for w = 0;
+  west: Q = 1 + 0.8 V0 + 0.15 V1 + 0.05 * 0 = 3.26171875.
+Corridor ``S D``: V0 = 1 + 0.2 V0, so V0 = 1.25.
+"""
+
+import numpy as np
+import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
+
+from planning import (
+    Action,
+    GridMDP,
+    Objective,
+    PolicyError,
+    TransitionModel,
+    UnreachableDestinationError,
+    evaluate_policy,
+    parse_map,
+    solve,
+)
+from planning.solver import RESIDUAL_TOLERANCE
+from sim.bench.planning import random_map
+
+BACKENDS = pytest.mark.parametrize("kernel", [False, True], ids=["numpy", "kernel"])
+
+
+def corridor(layout: str, model: TransitionModel | None = None) -> GridMDP:
+    return GridMDP(parse_map(f'layout = """\n{layout}\n"""'), model)
+
+
+@BACKENDS
+def test_two_cell_corridor(kernel):
+    plan = solve(corridor("S D"), Objective.SHORTEST, kernel=kernel)
+    assert plan.values.tolist() == pytest.approx([1.25, 0.0], abs=1e-12)
+    assert plan.action(0) is Action.EAST
+    assert plan.action(1) is Action.STOP
+
+
+@BACKENDS
+@pytest.mark.parametrize(("layout", "objective", "expected"), [
+    ("S . D", Objective.SHORTEST, [2.578125, 1.328125, 0.0]),
+    ("S x D", Objective.SHORTEST, [2.578125, 1.328125, 0.0]),
+    ("S x D", Objective.BALANCED, [2.578125 + 1.25, 1.328125 + 0.25, 0.0]),
+    ("S x D", Objective.SAFEST, [2.578125 + 125, 1.328125 + 25, 0.0]),
+], ids=["plain", "crowded-shortest", "crowded-balanced", "crowded-safest"])
+def test_three_cell_corridor_values(kernel, layout, objective, expected):
+    plan = solve(corridor(layout), objective, kernel=kernel)
+    assert plan.values.tolist() == pytest.approx(expected, rel=1e-10)
+    assert [plan.action(cell) for cell in range(3)] == [Action.EAST, Action.EAST, Action.STOP]
+
+
+@BACKENDS
+def test_three_cell_corridor_q_values(kernel):
+    plan = solve(corridor("S . D"), Objective.SHORTEST, kernel=kernel)
+    assert plan.q_values[1].tolist() == pytest.approx(
+        [2.32421875, 2.32421875, 1.328125, 3.26171875], rel=1e-10)
+    assert plan.q_values[2].tolist() == [0.0, 0.0, 0.0, 0.0]
+
+
+@BACKENDS
+def test_a_crowd_weight_of_zero_ignores_crowds(kernel):
+    plan = solve(corridor("S x D"), Objective.SAFEST, crowd_weight=0, kernel=kernel)
+    assert plan.crowd_weight == 0.0
+    assert plan.values[0] == pytest.approx(2.578125, rel=1e-10)
+
+
+@BACKENDS
+def test_exact_ties_go_to_the_first_move_in_moves_order(kernel):
+    # Symmetric under transposition, which swaps north and west: from S both tie.
+    plan = solve(corridor(". . .\n. D .\n. . S"), Objective.SHORTEST, kernel=kernel)
+    start = plan.mdp.start
+    assert plan.q_values[start, Action.NORTH] == pytest.approx(
+        plan.q_values[start, Action.WEST], rel=1e-12)
+    assert plan.action(start) is Action.NORTH
+
+
+@BACKENDS
+def test_unreachable_cells_are_infinite_and_have_no_action(kernel):
+    plan = solve(corridor("S . D # ."), Objective.SHORTEST, kernel=kernel)
+    assert plan.values[4] == np.inf and plan.values[3] == np.inf
+    assert np.all(plan.q_values[4] == np.inf)
+    assert plan.action(4) is None and not plan.can_reach(4)
+    assert plan.can_reach(0)
+    assert plan.values[0] == pytest.approx(2.578125, rel=1e-10)
+
+
+@BACKENDS
+def test_an_unreachable_destination_is_a_clear_error(kernel):
+    with pytest.raises(UnreachableDestinationError,
+                       match=r"the destination \(cell 2\) cannot be reached from the start "
+                             r"\(cell 0\): obstacles separate them"):
+        solve(corridor("S # D"), Objective.SHORTEST, kernel=kernel)
+
+
+@BACKENDS
+def test_the_error_bound_follows_from_the_residual(kernel, paper_mdp):
+    plan = solve(paper_mdp, Objective.SAFEST, kernel=kernel)
+    assert 0.0 <= plan.error_bound <= RESIDUAL_TOLERANCE / (1 - RESIDUAL_TOLERANCE)
+    loose = solve(paper_mdp, Objective.SAFEST, tolerance=1e-3, kernel=kernel)
+    assert loose.error_bound <= 1e-3 / (1 - 1e-3)
+    reachable = np.isfinite(plan.values)
+    difference = np.abs(loose.values[reachable] - plan.values[reachable])
+    assert np.all(difference <= 2 * loose.error_bound * plan.values[reachable] + 1e-9)
+
+
+def test_a_tolerance_outside_zero_one_is_refused(paper_mdp):
+    with pytest.raises(ValueError, match=r"tolerance must be in \(0, 1\), got 0"):
+        solve(paper_mdp, Objective.SHORTEST, tolerance=0)
+
+
+@pytest.mark.parametrize("model", [
+    TransitionModel(),
+    TransitionModel(success_probability=0.6, stay_weight=0, left_weight=1, right_weight=1,
+                    back_weight=3),
+    TransitionModel(success_probability=0.9, stay_weight=2, left_weight=1, right_weight=0,
+                    back_weight=1),
+], ids=["default", "unequal-split", "no-right-slip"])
+@pytest.mark.parametrize("objective", list(Objective), ids=lambda o: o.value)
+def test_kernel_and_numpy_agree_on_random_maps(model, objective):
+    mdp = GridMDP(random_map(23, seed=5), model)
+    compiled = solve(mdp, objective, kernel=True)
+    reference = solve(mdp, objective, kernel=False)
+    reachable = np.isfinite(reference.values)
+    assert np.array_equal(reachable, np.isfinite(compiled.values))
+    assert compiled.values[reachable] == pytest.approx(reference.values[reachable], rel=1e-9)
+    assert compiled.q_values[reachable] == pytest.approx(reference.q_values[reachable],
+                                                         rel=1e-9)
+    assert np.array_equal(compiled.policy, reference.policy)
+
+
+@settings(max_examples=40, deadline=None)
+@given(rows=st.integers(1, 7), cols=st.integers(2, 7), seed=st.integers(0, 10**6),
+       success=st.floats(0.3, 1.0), weights=st.tuples(*[st.integers(0, 3)] * 4),
+       crowd_weight=st.sampled_from([0.0, 1.0, 100.0]), kernel=st.booleans())
+def test_values_satisfy_the_bellman_equation(rows, cols, seed, success, weights, crowd_weight,
+                                             kernel):
+    rng = np.random.default_rng(seed)
+    kinds = rng.choice([0, 0, 0, 1, 2], size=(rows, cols)).astype(np.uint8)
+    kinds.flat[0], kinds.flat[-1] = 3, 4  # start, destination
+    layout = "\n".join(" ".join(".x#SDL"[k] for k in row) for row in kinds)
+    if sum(weights) == 0 and success < 1:
+        weights = (1, 1, 1, 1)
+    model = TransitionModel(success, *weights)
+    mdp = corridor(layout, model)
+    try:
+        plan = solve(mdp, Objective.BALANCED, crowd_weight, kernel=kernel)
+    except UnreachableDestinationError:
+        assert mdp.distances_to_destination()[mdp.start] < 0
+        return
+    reachable = np.isfinite(plan.values)
+    inside = reachable.copy()
+    inside[mdp.destination] = False
+    backed = mdp.bellman_backup(np.where(reachable, plan.values, 0.0), crowd_weight)
+    assert plan.values[mdp.destination] == 0.0
+    assert plan.q_values[inside] == pytest.approx(backed[inside], rel=1e-9, abs=1e-9)
+    assert plan.values[inside] == pytest.approx(backed[inside].min(axis=1), rel=1e-9)
+    assert np.all(plan.values[~reachable] == np.inf)
+    chosen = plan.q_values[inside, plan.policy[inside].astype(int)]
+    assert chosen == pytest.approx(plan.values[inside], rel=1e-9)
+
+
+@BACKENDS
+@pytest.mark.parametrize("objective", list(Objective), ids=lambda o: o.value)
+def test_evaluating_the_optimal_policy_reproduces_its_values(kernel, paper_mdp, objective):
+    plan = solve(paper_mdp, objective, kernel=kernel)
+    evaluated = evaluate_policy(paper_mdp, plan.policy, objective, kernel=kernel)
+    reachable = np.isfinite(plan.values)
+    assert evaluated.optimal
+    assert evaluated.values[reachable] == pytest.approx(plan.values[reachable], rel=1e-9)
+    assert evaluated.q_values[reachable] == pytest.approx(plan.q_values[reachable], rel=1e-8)
+
+
+def test_a_policy_given_as_words_on_the_grid(paper_mdp, shortest_plan):
+    words = [[(shortest_plan.action(r * 5 + c) or Action.NORTH).word for c in range(5)]
+             for r in range(5)]
+    evaluated = evaluate_policy(paper_mdp, words, Objective.SHORTEST)
+    assert evaluated.optimal
+    assert np.array_equal(evaluated.policy, shortest_plan.policy)
+
+
+@BACKENDS
+def test_a_proper_but_poor_policy_is_evaluated_exactly(kernel):
+    # S . D with west in cell 1 and east in cell 0: the robot shuttles until a back slip
+    # in cell 1 (0.05) carries it to D. x0 = 1 + 0.8 x1 + 0.2 x0 and
+    # x1 = 1 + 0.8 x0 + 0.15 x1 give x1 = 40, x0 = 41.25.
+    mdp = corridor("S . D")
+    plan = evaluate_policy(mdp, ["east", "west", "stop"], Objective.SHORTEST, kernel=kernel)
+    assert plan.values.tolist() == pytest.approx([41.25, 40.0, 0.0], rel=1e-9)
+    assert not plan.optimal
+
+
+@BACKENDS
+def test_a_policy_that_never_arrives_is_refused(kernel, paper_map):
+    # With slips every policy arrives (a slip goes any way); without them, west from the
+    # start (row 4, column 0) bumps into the edge forever.
+    mdp = GridMDP(paper_map, TransitionModel(success_probability=1.0))
+    with pytest.raises(PolicyError, match="does not reach the destination from the start "
+                                          "with probability 1"):
+        evaluate_policy(mdp, ["west"] * 25, Objective.SHORTEST, kernel=kernel)
+
+
+@pytest.mark.parametrize(("policy", "message"), [
+    (["east"] * 24, r"the policy has shape \(24,\); expected \(5, 5\) or \(25,\)"),
+    (["east"] * 20 + ["up"] + ["east"] * 4,
+     r"entry for cell 20 \(row 4, column 0\) is 'up', not an action"),
+    (["stop"] * 25, r"the policy stops in cell 0; only the destination \(cell 4\) may stop"),
+], ids=["shape", "not-an-action", "stop-outside"])
+def test_malformed_policies_are_refused(paper_mdp, policy, message):
+    with pytest.raises(PolicyError, match=message):
+        evaluate_policy(paper_mdp, policy, Objective.SHORTEST)
