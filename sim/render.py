@@ -253,11 +253,10 @@ class Renderer:
             step_label: the header's right-hand text, e.g. ``"step 3 of 9"``.
 
         Returns:
-            ``(height, width, 3)`` uint8 RGB.
+            ``(height, width, 3)`` uint8 RGB, read-only (copy it to draw on it).
         """
-        rgb = self._render_image()
         frame = Image.new("RGB", (self.width, self.height))
-        view = rgb.convert("RGB")
+        view = self._render_image().convert("RGB")
         for piece, position in self._overlay:
             view.paste(piece, position, piece)
         self._draw_trail(view, robot_xy, trail)
