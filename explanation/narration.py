@@ -10,8 +10,10 @@ the preference's locality and specificity select (``find_states``); None for the
 * a sideways or backward slip: "... but slipped east into grid 14." (the egocentric corpus
   says "to its left", "to its right", "backwards"; the landmark corpus names what it
   slipped into);
-* a move, or a slip, into an obstacle or the map's edge: "... but bumped into an obstacle
-  and stayed in grid 13." / "... but bumped into the wall and stayed in grid 13.".
+* a slip into an obstacle or the map's edge: "... but slipped north into an obstacle and
+  stayed in grid 13." / "... but slipped east into the wall and stayed in grid 13."; an
+  intended move into one (only a policy from elsewhere does that): "... but bumped into an
+  obstacle and stayed in grid 13.".
 
 The egocentric corpus tracks the robot's real heading (``heading_after``): it turns to
 face each intended move; a sideways slip is a wrong turn that leaves it facing the slip's
@@ -103,7 +105,9 @@ def _sentence(context: RouteContext, step: ExecutedStep, corpus: Corpus,
         if direction is None:
             return f"{tried} slipped and stayed {stayed}."
         what = blocker(context.grid_map, step.cell, direction)
-        return f"{tried} bumped into {what} and stayed {stayed}."
+        if step.slip is SlipKind.INTENDED:
+            return f"{tried} bumped into {what} and stayed {stayed}."
+        return f"{tried} slipped {_slip_direction(step, corpus)} into {what} and stayed {stayed}."
     return (f"{tried} slipped {_slip_direction(step, corpus)} "
             f"{_outcome_place(context, step, corpus)}.")
 

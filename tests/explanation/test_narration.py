@@ -41,8 +41,8 @@ def test_concrete_narration_tells_slips_truthfully(trace, shortest_plan):
     assert narrate(trace, shortest_plan, Preference()) == (
         "The robot tried to move east in grid 20 but slipped and stayed in grid 20.",
         "The robot moves east in grid 20.",
-        "The robot tried to move east in grid 21 but bumped into an obstacle and stayed in "
-        "grid 21.",
+        "The robot tried to move east in grid 21 but slipped north into an obstacle and "
+        "stayed in grid 21.",
         "The robot moves east in grid 21.",
         "The robot tried to move north in grid 22 but slipped east into grid 23.",
         "The robot moves north in grid 23.",
@@ -51,7 +51,8 @@ def test_concrete_narration_tells_slips_truthfully(trace, shortest_plan):
         "The robot moves north in grid 18.",
         "The robot moves north in grid 13.",
         "The robot moves east in grid 8.",
-        "The robot tried to move north in grid 9 but bumped into the wall and stayed in grid 9.",
+        "The robot tried to move north in grid 9 but slipped east into the wall and stayed in "
+        "grid 9.",
         "The robot moves north in grid 9.",
         "The robot stops in grid 4.",
     )
@@ -61,8 +62,8 @@ def test_egocentric_narration_tracks_the_real_heading(trace, shortest_plan):
     assert narrate(trace, shortest_plan, Preference(corpus=Corpus.EGOCENTRIC)) == (
         "The robot tried to set off east from grid 20 but slipped and stayed in grid 20.",
         "The robot goes straight in grid 20.",  # it faces east after the spin
-        "The robot tried to go straight in grid 21 but bumped into an obstacle and stayed in "
-        "grid 21.",
+        "The robot tried to go straight in grid 21 but slipped to its left into an obstacle "
+        "and stayed in grid 21.",
         "The robot turns right in grid 21.",  # the wrong turn left it facing north
         "The robot tried to turn left in grid 22 but slipped to its right into grid 23.",
         "The robot turns left in grid 23.",
@@ -71,7 +72,8 @@ def test_egocentric_narration_tracks_the_real_heading(trace, shortest_plan):
         "The robot goes straight in grid 18.",  # pushed back, still facing north
         "The robot goes straight in grid 13.",
         "The robot turns right in grid 8.",
-        "The robot tried to turn left in grid 9 but bumped into the wall and stayed in grid 9.",
+        "The robot tried to turn left in grid 9 but slipped to its right into the wall and "
+        "stayed in grid 9.",
         "The robot turns left in grid 9.",
         "The robot stops in grid 4.",
     )

@@ -87,13 +87,13 @@ def test_narration_matches_the_trace_step_by_step(run, shortest_plan):
     lines = (folder / "narration.txt").read_text().splitlines()
     assert lines == [
         "The robot moves east in grid 20.",
-        "The robot tried to move east in grid 21 but bumped into an obstacle and stayed in "
-        "grid 21.",
+        "The robot tried to move east in grid 21 but slipped north into an obstacle and "
+        "stayed in grid 21.",
         "The robot moves east in grid 21.",
         "The robot moves north in grid 22.",
         "The robot moves north in grid 17.",
-        "The robot tried to move east in grid 12 but bumped into an obstacle and stayed in "
-        "grid 12.",
+        "The robot tried to move east in grid 12 but slipped north into an obstacle and "
+        "stayed in grid 12.",
         "The robot moves east in grid 12.",
         "The robot tried to move north in grid 13 but slipped and stayed in grid 13.",
         "The robot moves north in grid 13.",
