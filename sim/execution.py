@@ -391,7 +391,8 @@ def _captioned_frames(simulation: Simulation, plan: Plan, samples: Sequence[Fram
     from sim.render import Renderer
 
     route = [step.cell for step in nominal_route(plan.mdp, plan.policy)]
-    renderer = Renderer(simulation.scene, route, **render_options)
+    title = f"{plan.mdp.grid_map.name or 'grid'} map: {plan.objective.phrase}"
+    renderer = Renderer(simulation.scene, route, **{"title": title, **render_options})
     total_steps = len(narration)
     trail: list[tuple[float, float]] = []
     for number, sample in enumerate(samples, start=1):
