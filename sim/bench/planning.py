@@ -108,8 +108,10 @@ def rows(options: BenchOptions) -> Iterator[Row]:
     for size in options.sizes:
         grid_map = random_map(size, options.seed)
         for objective in _OBJECTIVES:
-            times = [plan_once(grid_map, objective)[0] for _ in range(_repeats(size, options))]
-            _, plan = plan_once(grid_map, objective)
+            runs = [plan_once(grid_map, objective) for _ in range(_repeats(size, options))]
+            times = [seconds for seconds, _ in runs]
+            plan = runs[-1][1]
+            del runs
             peak = _peak_mib(grid_map, objective)
             seconds = min(times)
             free = int(plan.mdp.free.sum())
