@@ -5,9 +5,9 @@ from __future__ import annotations
 import difflib
 from collections.abc import Iterable
 
-from planning.errors import NavexplainError
+from planning.errors import NavexplainError, shortened
 
-__all__ = ["PreferenceError", "QuestionError", "suggestion"]
+__all__ = ["PreferenceError", "QuestionError", "quoted", "shortened", "suggestion"]
 
 
 class PreferenceError(NavexplainError):
@@ -35,3 +35,21 @@ def suggestion(word: str, allowed: Iterable[str]) -> str:
     if close:
         return f"; did you mean '{close[0]}'? (one of: {listed})"
     return f"; expected one of: {listed}"
+
+
+def quoted(text: str, limit: int = 60) -> str:
+    r"""``text`` quoted for a message, as ``repr`` does, its middle elided past ``limit``.
+
+    Messages echo what the user wrote; this keeps them one short line whatever came
+    (a pasted page, a newline, a control character).
+
+    Example:
+        >>> quoted("How are you?")
+        "'How are you?'"
+        >>> quoted("9" * 100, limit=20)
+        "'9999999999...9999999999'"
+        >>> quoted("a\nb")
+        "'a\\nb'"
+    """
+    return repr(shortened(text, limit))
+

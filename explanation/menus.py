@@ -99,7 +99,7 @@ class Prompt:
         word = " ".join(reply.split()).lower()
         if not word and self.default:
             word = self.default
-        if word.isdigit() and 1 <= int(word) <= len(self.choices):
+        if word.isascii() and word.isdigit() and 1 <= int(word) <= len(self.choices):
             return self.choices[int(word) - 1]
         for choice in self.choices:
             if word == choice.value.lower() or word in choice.aliases:

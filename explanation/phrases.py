@@ -19,7 +19,9 @@ from planning import Action, Plan
 
 __all__ = ["PhraseBook", "normalize", "phrase_book"]
 
-_CELL = re.compile(r"^(?:(?:in|at|from|on|into) )?(?:the )?(?:grid|cell|state)? ?#?(\d+)$")
+# ASCII digits (``\d`` also takes "²", which ``int`` refuses), at most 18: a longer id is off
+# every map, and ``int`` refuses more than 4300 digits.
+_CELL = re.compile(r"^(?:(?:in|at|from|on|into) )?(?:the )?(?:grid|cell|state)? ?#?([0-9]{1,18})$")
 _PREPOSITIONS = ("in ", "at ", "from ", "into ")
 _VOCABULARIES = tuple(find_corpus(corpus) for corpus in Corpus)
 

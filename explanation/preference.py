@@ -16,10 +16,11 @@ ends are checked against the route when an explanation is made (see ``explain``)
 from __future__ import annotations
 
 import enum
+import re
 from dataclasses import dataclass
 from dataclasses import replace as _replace_fields
 
-from explanation.errors import PreferenceError, suggestion
+from explanation.errors import PreferenceError, quoted, shortened, suggestion
 from planning import GridMap, Objective
 
 __all__ = ["Corpus", "Locality", "LocalityKind", "Preference", "Specificity", "resolve_place"]
@@ -58,7 +59,7 @@ def _parse_enum(enum_type: type[enum.Enum], value: object, element: str) -> enum
         return enum_type(text)
     except ValueError:
         allowed = [member.value for member in enum_type]
-        raise PreferenceError(f"unknown {element} '{value}'"
+        raise PreferenceError(f"unknown {element} {quoted(str(value))}"
                               f"{suggestion(text, allowed)}") from None
 
 
@@ -78,6 +79,13 @@ def _without_article(text: str) -> str:
     return text[4:] if text.startswith("the ") else text
 
 
+#: A cell id as written: ASCII digits only (``str.isdigit`` also takes "²", which ``int``
+#: refuses).
+_CELL_ID = re.compile(r"[0-9]+")
+#: More digits than any map's cell id has (and ``int`` refuses more than 4300).
+_MAX_CELL_DIGITS = 18
+
+
 def resolve_place(text: str, grid_map: GridMap) -> int:
     """The free cell that ``text`` names: a cell id ("12") or a place name ("the landmark").
 
@@ -88,7 +96,10 @@ def resolve_place(text: str, grid_map: GridMap) -> int:
     word = _without_article(text)
     if word.startswith("grid "):
         word = word[5:].strip()
-    if word.isdigit():
+    if _CELL_ID.fullmatch(word):
+        if len(word.lstrip("0")) > _MAX_CELL_DIGITS:  # off every map, and too long for int()
+            raise PreferenceError(f"cell {shortened(word, 20)} is not on the map (cells 0 to "
+                                  f"{grid_map.num_cells - 1})")
         cell = int(word)
         if not grid_map.contains(cell):
             raise PreferenceError(f"cell {cell} is not on the map (cells 0 to "
@@ -102,7 +113,11 @@ def resolve_place(text: str, grid_map: GridMap) -> int:
     if word == "landmark" and len(grid_map.landmarks) > 1:
         raise PreferenceError(f"this map has {len(grid_map.landmarks)} landmarks; say which: "
                               + ", ".join(n for n in places if n.startswith("landmark")))
-    raise PreferenceError(f"unknown place '{text}'{suggestion(word, places)}; or give a cell id")
+    if re.fullmatch(r"-[0-9]+", word):
+        raise PreferenceError(f"cell {shortened(word, 20)} is not on the map (cells 0 to "
+                              f"{grid_map.num_cells - 1})")
+    raise PreferenceError(f"unknown place {quoted(text)}{suggestion(word, places)}; or give a "
+                          "cell id")
 
 
 @dataclass(frozen=True)
@@ -153,13 +168,15 @@ class Locality:
         kind_word = head.strip().lower()
         kinds = [kind.value for kind in LocalityKind]
         if kind_word not in kinds:
-            raise PreferenceError(f"unknown locality '{text}'{suggestion(kind_word, kinds)} "
-                                  "(global | segment:FROM-TO | region:NAME | position:CELL)")
+            raise PreferenceError(f"unknown locality {quoted(text)}"
+                                  f"{suggestion(kind_word, kinds)} (global | segment:FROM-TO | "
+                                  "region:NAME | position:CELL)")
         kind = LocalityKind(kind_word)
         rest = rest.strip()
         if kind is LocalityKind.GLOBAL:
             if colon and rest:
-                raise PreferenceError(f"the locality 'global' takes no argument, got '{text}'")
+                raise PreferenceError("the locality 'global' takes no argument, got "
+                                      f"{quoted(text)}")
             return cls()
         if not rest:
             example = {"segment": "segment:landmark-destination", "region": "region:highways",
@@ -179,8 +196,9 @@ class Locality:
         splits = [(rest[:i], rest[i + 1:]) for i, char in enumerate(rest) if char == "-"]
         splits = [(a.strip(), b.strip()) for a, b in splits if a.strip() and b.strip()]
         if not splits:
-            raise PreferenceError(f"a segment is written FROM-TO, e.g. "
-                                  f"'segment:landmark-destination'; got 'segment:{rest}'")
+            raise PreferenceError("a segment is written FROM-TO, e.g. "
+                                  "'segment:landmark-destination'; got "
+                                  f"{quoted('segment:' + rest)}")
         if grid_map is not None:
             for start, end in splits:
                 try:
@@ -199,7 +217,7 @@ class Locality:
                 regions = list(grid_map.regions)
                 known = (f"this map has: {', '.join(regions)}" if regions
                          else "this map has no regions (add a [regions] table to the map)")
-                raise PreferenceError(f"unknown region '{self.target}'; {known}")
+                raise PreferenceError(f"unknown region {quoted(self.target)}; {known}")
         elif self.kind is LocalityKind.POSITION:
             resolve_place(self.target, grid_map)
         elif self.kind is LocalityKind.SEGMENT:

@@ -27,7 +27,7 @@ from explanation.answers import (
 )
 from explanation.contrast import action_outcomes
 from explanation.corpus import base_form, third_person
-from explanation.errors import QuestionError
+from explanation.errors import QuestionError, quoted
 from explanation.explain import explain
 from explanation.phrases import PhraseBook, normalize, phrase_book
 from explanation.preference import Corpus, Preference
@@ -89,8 +89,8 @@ achieve the shortest route'
             answer_text, details = read(match.groupdict(), plan, book, preference.corpus,
                                         question)
             return Answer(answer_text, kind, details)
-    raise QuestionError(f"cannot read the question {question.strip()!r}; questions look like: "
-                        + " | ".join(EXAMPLE_QUESTIONS))
+    raise QuestionError(f"cannot read the question {quoted(question.strip())}; questions look "
+                        "like: " + " | ".join(EXAMPLE_QUESTIONS))
 
 
 def _split_tail(book: PhraseBook, text: str, question: str) -> tuple[str, str]:
@@ -102,7 +102,7 @@ def _split_tail(book: PhraseBook, text: str, question: str) -> tuple[str, str]:
         if cells and (any(book.actions(cell, head) for cell in cells if _is_state(book, cell))
                       or not any(_is_state(book, cell) for cell in cells)):
             return head, tail
-    raise QuestionError(f"cannot find an action and a state in {question.strip()!r} (states "
+    raise QuestionError(f"cannot find an action and a state in {quoted(question.strip())} (states "
                         "are worded like 'in grid 12', 'in the landmark'); questions look "
                         "like: " + " | ".join(EXAMPLE_QUESTIONS))
 
@@ -115,7 +115,7 @@ def _is_state(book: PhraseBook, cell: int) -> bool:
 def _cells(book: PhraseBook, place: str) -> list[int]:
     cells = book.cells(place)
     if not cells:
-        raise QuestionError(f"no state is called {place!r}; name states as the explanation "
+        raise QuestionError(f"no state is called {quoted(place)}; name states as the explanation "
                             "does, e.g. 'in grid 12', 'in the landmark', 'in the start'")
     grid_map = book.plan.mdp.grid_map
     if not grid_map.contains(cells[0]):
@@ -127,7 +127,7 @@ def _cells(book: PhraseBook, place: str) -> list[int]:
 def _one_cell(book: PhraseBook, place: str) -> int:
     cells = _cells(book, place)
     if len(cells) > 1:
-        raise QuestionError(f"{place!r} names {len(cells)} states; name one, e.g. 'What if "
+        raise QuestionError(f"{quoted(place)} names {len(cells)} states; name one, e.g. 'What if "
                             f"grid {cells[0]} were blocked?'")
     return cells[0]
 
@@ -197,7 +197,7 @@ def _why_not(plan: Plan, book: PhraseBook, corpus: Corpus, action_text: str, foi
     if not foils:
         if not book.actions(cell, foil_text):
             raise _unknown_action(foil_text)
-        raise QuestionError(f"{foil_text!r} is what the robot does in grid {cell}; ask about "
+        raise QuestionError(f"{quoted(foil_text)} is what the robot does in grid {cell}; ask about "
                             "a different action")
     correction = ""
     if not chosen:
@@ -246,7 +246,7 @@ def _when(plan: Plan, book: PhraseBook, corpus: Corpus, action_text: str) -> tup
 
 
 def _unknown_action(text: str) -> QuestionError:
-    return QuestionError(f"{text!r} is not an action of the robot; say e.g. 'move east', "
+    return QuestionError(f"{quoted(text)} is not an action of the robot; say e.g. 'move east', "
                          "'stop', 'turn left', 'go straight' or 'move along the corridor'")
 
 

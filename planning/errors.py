@@ -8,6 +8,7 @@ __all__ = [
     "PolicyError",
     "UnknownMapError",
     "UnreachableDestinationError",
+    "shortened",
 ]
 
 
@@ -51,3 +52,16 @@ class UnreachableDestinationError(NavexplainError):
 
 class PolicyError(NavexplainError):
     """A policy given from outside does not fit the map (shape, action or blocked cell)."""
+
+
+def shortened(text: str, limit: int = 60) -> str:
+    """``text`` with its middle elided ("...") when longer than ``limit``, for messages.
+
+    Example:
+        >>> shortened("9" * 100, limit=20)
+        '9999999999...9999999999'
+    """
+    if len(text) <= limit:
+        return text
+    half = limit // 2
+    return f"{text[:half]}...{text[-half:]}"

@@ -36,7 +36,7 @@ from pathlib import Path
 
 import numpy as np
 
-from planning.errors import MapError
+from planning.errors import MapError, shortened
 from planning.grid import CellKind, GridMap
 from planning.map_text import Locator
 
@@ -116,8 +116,8 @@ def _read_toml(text: str, locator: Locator) -> tuple[dict, int | None]:
     if cut is not None:
         blanked, body_start, body_end = cut
         try:
-            document = tomllib.loads(blanked)
-        except tomllib.TOMLDecodeError:
+            document = _loads(blanked, locator)
+        except MapError:
             document = None  # report the error of the untouched text below
         placeholder = "\n" * text.count("\n", body_start, body_end)
         if document is not None and document.get("layout") == placeholder[1:]:
@@ -126,8 +126,18 @@ def _read_toml(text: str, locator: Locator) -> tuple[dict, int | None]:
             document["layout"] = text[trimmed:body_end]
             locator.layout_span = (body_start, body_end)
             return document, trimmed
+    return _loads(text, locator), None
+
+
+def _loads(text: str, locator: Locator) -> dict:
+    """``tomllib.loads(text)``, its every failure a ``MapError`` at the offending place.
+
+    Besides malformed TOML, ``tomllib`` fails on numbers of more than 4300 digits (Python's
+    limit on ``int``, a ValueError) and on arrays or tables nested about 300 deep (a
+    RecursionError).
+    """
     try:
-        document = tomllib.loads(text)
+        return tomllib.loads(text)
     except tomllib.TOMLDecodeError as error:
         message = str(error)
         position = _TOML_POSITION.search(message)
@@ -136,7 +146,15 @@ def _read_toml(text: str, locator: Locator) -> tuple[dict, int | None]:
             raise locator.error(f"not valid TOML: {detail}", len(text)) from None
         raise MapError(f"not valid TOML: {detail}", locator.source, int(position[1]),
                        int(position[2])) from None
-    return document, None
+    except ValueError:  # tomllib's int() on a number past Python's digit limit
+        digits = re.search(r"[0-9_]{4300,}", text)
+        raise locator.error("a number of more than 4300 digits; cell ids are whole numbers "
+                            "from 0 to the number of cells less one",
+                            digits.start() if digits else None) from None
+    except RecursionError:
+        nested = re.search(r"(?:[\[{][^\[{\]}\n]{0,20}){100,}", text)
+        raise locator.error("arrays or tables nested too deeply for a map file (a map needs at "
+                            "most a table of arrays)", nested.start() if nested else None) from None
 
 
 def _cut_layout(text: str) -> tuple[str, int, int] | None:
@@ -294,8 +312,9 @@ def _parse_names(table: dict, kinds: np.ndarray, locator: Locator) -> dict:
     """The ``[names]`` table: cell id -> place name; names are unique."""
     cells_by_place: dict[str, int] = {}
     for key, place in table.items():
-        if re.fullmatch(r"[0-9]+", key) is None:
-            raise locator.error(f"names: keys are cell ids such as \"12\", got '{key}'",
+        if re.fullmatch(r"[0-9]{1,18}", key) is None:  # ASCII digits; longer is off every map
+            raise locator.error(f"names: keys are cell ids such as \"12\", got "
+                                f"{shortened(key)!r}",
                                 locator.key_offset(key, "names"))
         problem = _cell_problem(int(key), kinds) or (
             f"cell {int(key)} is already named" if int(key) in cells_by_place.values() else None)

@@ -19,7 +19,7 @@ import difflib
 import re
 from pathlib import Path
 
-from planning.errors import MapError, UnknownMapError
+from planning.errors import MapError, UnknownMapError, shortened
 from planning.grid import CellKind, GridMap
 from planning.map_format import format_map, parse_map
 
@@ -35,6 +35,8 @@ __all__ = [
 #: Largest map file read, in bytes: a 2000x2000 map is about 8 MB.
 MAX_MAP_BYTES = 64 * 1024 * 1024
 _BUNDLED_NAME = re.compile(r"[A-Za-z0-9_-]+")
+#: Longest path or name echoed in full in a message; longer ones lose their middle.
+_SHOWN_PATH = 200
 
 
 def _maps_folder():
@@ -61,7 +63,12 @@ def load_map(map_or_path: str | Path) -> GridMap:
             is malformed (naming the file, line and column).
     """
     path = Path(map_or_path)
-    if not path.exists():
+    try:
+        exists = path.exists()
+    except OSError as error:  # e.g. a name longer than the system allows
+        raise MapError(f"cannot read the file: {error.strerror}",
+                       shortened(str(path), _SHOWN_PATH)) from None
+    if not exists:
         name = str(map_or_path)
         if _BUNDLED_NAME.fullmatch(name):
             bundled = _maps_folder().joinpath(f"{name}.toml")
@@ -72,8 +79,8 @@ def load_map(map_or_path: str | Path) -> GridMap:
         suggestion = f"did you mean {' or '.join(repr(h) for h in hints)}? " if hints else ""
         what = "no such map file" if _BUNDLED_NAME.fullmatch(name) is None else (
             "no map file or bundled map named")
-        raise UnknownMapError(f"{what} '{name}'; {suggestion}the bundled maps are "
-                              f"{', '.join(names)}")
+        raise UnknownMapError(f"{what} '{shortened(name, _SHOWN_PATH)}'; {suggestion}the "
+                              f"bundled maps are {', '.join(names)}")
     if path.is_dir():
         raise MapError("is a folder, not a map file; give a .toml map file or a bundled "
                        "map's name", str(path))

@@ -14,9 +14,9 @@ import importlib
 import os
 import sys
 
-from planning.errors import NavexplainError
+from planning.errors import NavexplainError, shortened
 
-__all__ = ["COMMANDS", "build_parser", "main"]
+__all__ = ["COMMANDS", "build_parser", "main", "one_line"]
 
 #: The commands, in the order ``--help`` lists them.
 COMMANDS = ("plan", "explain", "ask", "chat", "run", "demo", "execute", "calibrate", "bench")
@@ -28,7 +28,22 @@ class _Parser(argparse.ArgumentParser):
     """An argument parser whose usage errors are one line and exit code 2."""
 
     def error(self, message: str) -> None:  # type: ignore[override]
-        self.exit(EXIT_BAD_INPUT, f"{self.prog}: error: {message} (see {self.prog} --help)\n")
+        self.exit(EXIT_BAD_INPUT,
+                  f"{self.prog}: error: {one_line(message)} (see {self.prog} --help)\n")
+
+
+def one_line(message: str) -> str:
+    r"""``message`` on one line: line breaks and other unprintable characters escaped.
+
+    An error message may quote what the user gave (a file name, a region name from a map
+    file) and that may hold a line break; stderr still gets exactly one line.
+
+    Example:
+        >>> one_line("no such map file 'a\nb'")
+        "no such map file 'a\\nb'"
+    """
+    return "".join(char if char.isprintable() else char.encode("unicode_escape").decode("ascii")
+                   for char in message)
 
 
 def build_parser() -> argparse.ArgumentParser:
@@ -51,7 +66,7 @@ def main(argv: list[str] | None = None) -> int:
     try:
         return int(args.handler(args) or EXIT_OK)
     except NavexplainError as error:
-        print(f"navexplain: error: {error}", file=sys.stderr)
+        print(f"navexplain: error: {one_line(str(error))}", file=sys.stderr)
         return EXIT_BAD_INPUT
     except KeyboardInterrupt:
         print("navexplain: interrupted; nothing half-written was left behind", file=sys.stderr)
@@ -61,6 +76,7 @@ def main(argv: list[str] | None = None) -> int:
     except Exception as error:  # a bug, not the user's mistake: one line, traceback on request
         if os.environ.get("NAVEXPLAIN_DEBUG"):
             raise
-        print(f"navexplain: internal error: {type(error).__name__}: {error} (set "
+        print(f"navexplain: internal error: {type(error).__name__}: "
+              f"{shortened(one_line(str(error)), 300)} (set "
               "NAVEXPLAIN_DEBUG=1 for a traceback)", file=sys.stderr)
         return EXIT_FAILURE

@@ -26,7 +26,7 @@ from typing import TextIO
 from explanation.session import Session, Turn
 from planning import SlipKind
 from sim.commands.plan import draw_route, plan_document
-from sim.output import atomic_write_json, prepare_output_folder
+from sim.output import atomic_write_json, run_output_folder
 
 __all__ = ["EndOfInput", "add_run_arguments", "default_output_folder", "finish_run",
            "output_folder", "print_turn", "read_replies", "talk", "transcript_document"]
@@ -57,21 +57,17 @@ def default_output_folder(command: str, now: datetime.datetime | None = None) ->
 
 @contextlib.contextmanager
 def output_folder(args: argparse.Namespace, command: str) -> Iterator[Path]:
-    """The run's folder, checked before the dialogue; removed again if the run wrote nothing.
+    """The run's folder (``--out`` or a new default one), checked before the dialogue.
+
+    All or nothing (``sim.output.run_output_folder``): a run that fails or is interrupted
+    removes the files it wrote and the folders it created.
 
     Raises:
         OutputError: when the folder cannot be used (see ``prepare_output_folder``).
     """
-    folder = Path(args.out) if args.out else default_output_folder(command)
-    created = [path for path in (folder, *folder.parents) if not path.exists()]
-    folder = prepare_output_folder(folder, args.force)
-    try:
-        yield folder
-    finally:
-        for path in created:  # innermost first
-            if any(path.iterdir()):
-                break
-            path.rmdir()
+    folder = args.out if args.out is not None else default_output_folder(command)
+    with run_output_folder(folder, args.force) as path:
+        yield path
 
 
 def read_replies(stream: TextIO, echo: TextIO | None) -> Iterator[str]:

@@ -2,15 +2,17 @@
 
 from __future__ import annotations
 
+import contextlib
 import json
 import os
 import tempfile
+from collections.abc import Iterator
 from pathlib import Path
 
-from planning.errors import NavexplainError
+from planning.errors import NavexplainError, shortened
 
 __all__ = ["OutputError", "atomic_write_bytes", "atomic_write_json", "atomic_write_text",
-           "prepare_output_folder"]
+           "prepare_output_folder", "run_output_folder"]
 
 
 class OutputError(NavexplainError):
@@ -29,20 +31,64 @@ def prepare_output_folder(folder: str | Path, force: bool = False) -> Path:
             run's files and ``force`` is False.
     """
     path = Path(folder)
-    if path.exists() and not path.is_dir():
-        raise OutputError(f"--out {path}: is a file, not a folder")
-    if not force and path.is_dir():
-        existing = [name for name in RUN_FILES if (path / name).exists()]
-        if existing:
-            raise OutputError(f"--out {path}: already holds {', '.join(existing)}; choose "
-                              "another folder or pass --force to overwrite")
+    if not str(folder).strip():
+        raise OutputError("--out: the folder name is empty; give a folder such as --out run1")
+    shown = shortened(str(path), 200)
     try:
+        if path.exists() and not path.is_dir():
+            raise OutputError(f"--out {shown}: is a file, not a folder")
+        if not force and path.is_dir():
+            existing = [name for name in RUN_FILES if (path / name).exists()]
+            if existing:
+                raise OutputError(f"--out {shown}: already holds {', '.join(existing)}; "
+                                  "choose another folder or pass --force to overwrite")
         path.mkdir(parents=True, exist_ok=True)
     except OSError as error:
-        raise OutputError(f"--out {path}: cannot create the folder: {error.strerror}") from None
+        raise OutputError(f"--out {shown}: cannot create the folder: {error.strerror}") from None
     if not os.access(path, os.W_OK | os.X_OK):
-        raise OutputError(f"--out {path}: the folder is not writable")
+        raise OutputError(f"--out {shown}: the folder is not writable")
     return path
+
+
+@contextlib.contextmanager
+def run_output_folder(folder: str | Path, force: bool = False) -> Iterator[Path]:
+    """A run's folder, all or nothing: a run that fails or is interrupted leaves no file.
+
+    The folder is checked and created as ``prepare_output_folder`` does. When the block
+    raises (an error, Ctrl-C), the run's files it wrote are removed (files that were there
+    before and not rewritten stay), then the folders it created, if empty.
+
+    Raises:
+        OutputError: when the folder cannot be used (see ``prepare_output_folder``).
+    """
+    path = Path(folder)
+    try:
+        created = [part for part in (path, *path.parents) if not part.exists()]
+    except OSError:
+        created = []  # prepare_output_folder reports it
+    path = prepare_output_folder(path, force)
+    before = {name: _stamp(path / name) for name in RUN_FILES}
+    try:
+        yield path
+    except BaseException:
+        for name in RUN_FILES:
+            if _stamp(path / name) != before[name]:  # written (renamed into place) by this run
+                (path / name).unlink(missing_ok=True)
+        raise
+    finally:
+        for part in created:  # innermost first
+            if not part.is_dir() or any(part.iterdir()):
+                break
+            part.rmdir()
+
+
+def _stamp(path: Path) -> tuple[int, int] | None:
+    """``(inode, modification time in ns)`` of ``path``, None when there is no such file."""
+    try:
+        status = path.stat()
+    except OSError:
+        return None
+    return status.st_ino, status.st_mtime_ns
 
 
 def atomic_write_bytes(path: str | Path, data: bytes) -> None:

@@ -27,16 +27,17 @@ Every mistake is reported as ``FILE: FIELD: what is wrong``, e.g.
 from __future__ import annotations
 
 import enum
+import functools
 import json
 from dataclasses import dataclass
 from pathlib import Path
 from typing import TextIO
 
 from explanation.conflicts import ELEMENTS
-from explanation.errors import PreferenceError, suggestion
+from explanation.errors import PreferenceError, quoted, suggestion
 from explanation.menus import DEFAULTS, parse_element
 from explanation.session import Session, State
-from planning import GridMap, NavexplainError, load_map
+from planning import GridMap, NavexplainError, UnreachableDestinationError, load_map
 from sim.dialogue import print_turn
 
 __all__ = ["SessionFile", "SessionFileError", "SessionStep", "StepKind", "load_session_file",
@@ -141,7 +142,8 @@ def load_session_file(path: str | Path) -> SessionFile:
     source, path = str(path), Path(path)
     check = _Checker(source)
     try:
-        document = json.loads(path.read_bytes().decode("utf-8-sig"))
+        document = json.loads(path.read_bytes().decode("utf-8-sig"),
+                              object_pairs_hook=functools.partial(_object, check))
     except OSError as error:
         raise check.fail("", f"cannot read the file: {error.strerror}") from None
     except UnicodeDecodeError:
@@ -149,12 +151,21 @@ def load_session_file(path: str | Path) -> SessionFile:
     except json.JSONDecodeError as error:
         raise check.fail("", f"not valid JSON: {error.msg} (line {error.lineno}, column "
                              f"{error.colno})") from None
+    except ValueError:  # json's int() on a number past Python's digit limit
+        raise check.fail("", "a number of more than 4300 digits; seeds are whole numbers "
+                             "such as 7") from None
+    except RecursionError:
+        raise check.fail("", "lists or objects nested too deeply for a session file (it "
+                             "needs at most three levels)") from None
     check.expect("", document, dict, "a JSON object with 'map' and 'steps'")
     check.known_keys("", document, _TOP_KEYS)
     for key in ("map", "steps"):
         if key not in document:
             raise check.fail(key, "missing; a session file needs 'map' and 'steps'")
     check.expect("map", document["map"], str, "a bundled map's name or a map file's path")
+    if not document["map"].strip():
+        raise check.fail("map", "empty; give a bundled map's name such as \"paper\" or a map "
+                                "file's path")
     grid_map = _load_map(document["map"], path, check)
     seed = document.get("seed", 0)
     check.expect("seed", seed, int, "a non-negative integer")
@@ -166,6 +177,16 @@ def load_session_file(path: str | Path) -> SessionFile:
     steps = tuple(_step(check, f"steps[{index}]", step, grid_map)
                   for index, step in enumerate(document["steps"]))
     return SessionFile(source, grid_map, seed, preference, steps)
+
+
+def _object(check: _Checker, pairs: list[tuple[str, object]]) -> dict:
+    """A JSON object from its key-value pairs: a key given twice is an error, not overwritten."""
+    document: dict = {}
+    for key, value in pairs:
+        if key in document:
+            raise check.fail("", f"the key {quoted(key)} appears twice in one object; keep one")
+        document[key] = value
+    return document
 
 
 def _load_map(name: str, path: Path, check: _Checker) -> GridMap:
@@ -231,7 +252,11 @@ def play(session_file: SessionFile, out: TextIO) -> Session:
     """
     check = _Checker(session_file.source)
     session = Session(session_file.grid_map, session_file.preference)
-    print_turn(session, session.start(), out)
+    try:
+        opening = session.start()  # the first plan is made here
+    except UnreachableDestinationError as error:
+        raise check.fail("map", str(error)) from None
+    print_turn(session, opening, out)
     for index, step in enumerate(session_file.steps):
         field = f"steps[{index}]"
         if session.is_finalized:

@@ -28,10 +28,10 @@ def run(args: argparse.Namespace) -> int:
     """Plan, answer and print."""
     from explanation import Preference, answer
     from planning import GridMDP, load_map, solve
+    from sim.commands.chat import preset_from_flags
 
     grid_map = load_map(args.map)
-    preference = Preference.parse(args.objective, args.locality, args.specificity,
-                                  args.corpus, grid_map=grid_map)
+    preference = Preference.parse(grid_map=grid_map, **preset_from_flags(args, grid_map))
     plan = solve(GridMDP(grid_map), preference.objective)
     result = answer(args.question, plan, preference)
     document = {"map": grid_map.name, "question": args.question,

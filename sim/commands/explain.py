@@ -31,11 +31,11 @@ def run(args: argparse.Namespace) -> int:
     """Plan, explain and print."""
     from explanation import Coverage, Preference, basic_explanation, explain
     from planning import GridMDP, load_map, solve
+    from sim.commands.chat import preset_from_flags
     from sim.commands.plan import plan_document
 
     grid_map = load_map(args.map)
-    preference = Preference.parse(args.objective, args.locality, args.specificity,
-                                  args.corpus, grid_map=grid_map)
+    preference = Preference.parse(grid_map=grid_map, **preset_from_flags(args, grid_map))
     plan = solve(GridMDP(grid_map), preference.objective)
     document = plan_document(plan)
     document["preference"] = preference.to_dict()

@@ -74,9 +74,10 @@ def test_ask_json():
 
 @pytest.mark.parametrize(("arguments", "message"), [
     (("explain", "paper", "--locality", "region:highways"),
-     "navexplain: error: unknown region 'highways'; this map has no regions"),
+     "navexplain: error: --locality: unknown region 'highways'; this map has no regions"),
     (("explain", "office", "--locality", "region:highway"),
-     "navexplain: error: unknown region 'highway'; this map has: highways, alleyways, atrium"),
+     "navexplain: error: --locality: unknown region 'highway'; this map has: highways, "
+     "alleyways, atrium"),
     (("explain", "paper", "--objective", "safest", "--locality", "segment:13-destination"),
      "navexplain: error: segment:13-destination: cell 13 is not on the safest route;"),
     (("ask", "paper", "How are you?"),
