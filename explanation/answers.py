@@ -12,14 +12,16 @@ values), rounded to two decimals in the text and exact in ``Answer.details``.
 
 from __future__ import annotations
 
+import math
+
 from explanation.contrast import ActionOutcome, action_outcomes, policy_expectations
 from explanation.corpus import blocker, gerund
 from explanation.phrases import PhraseBook
 from explanation.preference import Corpus
 from planning import Action, Plan
 
-__all__ = ["alternative_names", "cell_details", "contrast_text", "join_words", "numbers_text",
-           "paper_answer", "state_summary"]
+__all__ = ["alternative_names", "amount", "cell_details", "contrast_text", "join_words",
+           "numbers_text", "paper_answer", "state_summary"]
 
 #: How the plan breaks ties (planning.solver): the first tied move in this order.
 _TIE_RULE = "the plan takes the first of tied moves in the order north, south, east, west"
@@ -32,11 +34,60 @@ def join_words(words: list[str]) -> str:
     return ", ".join(words[:-1]) + " and " + words[-1]
 
 
-def _difference(value: float, reference: float, unit: str) -> str:
+_EXACT = 1e-6  # this near a whole number, an expectation is one (a certain outcome)
+_SHOWN = 0.005  # below this two decimals would round it away
+
+
+def amount(value: float, unit: str, plural: str | None = None) -> str:
+    """An expectation in words: "1 step", "4 steps", "no crowded entries", "20.17 steps".
+
+    Whole numbers (certain outcomes: the destination reached in a fixed number of moves)
+    are written without decimals and with the right number ("1 step"); any other value
+    with two decimals ("1.94 steps"), a positive one too small to show as "almost no".
+    """
+    plural = plural or unit + "s"
+    if not math.isfinite(value):
+        return f"no bound on the {plural}"
+    nearest = round(value)
+    if abs(value - nearest) < _EXACT:
+        if nearest == 0:
+            return f"no {plural}"
+        return f"{nearest} {unit if nearest == 1 else plural}"
+    if value < _SHOWN:
+        return f"almost no {plural}"
+    return f"{value:.2f} {plural}"
+
+
+def _difference(value: float, reference: float) -> str:
+    """``value`` against ``reference``: "1.94 more", "1 more", "slightly fewer", "the same"."""
     delta = value - reference
-    if abs(delta) < 0.005:
+    if abs(delta) < _EXACT:
         return "the same"
-    return f"{abs(delta):.2f} {'more' if delta > 0 else 'fewer'}" if unit else f"{delta:+.2f}"
+    comparison = "more" if delta > 0 else "fewer"
+    if abs(delta) < _SHOWN:
+        return f"slightly {comparison}"
+    size = abs(delta)
+    shown = str(round(size)) if abs(size - round(size)) < _EXACT else f"{size:.2f}"
+    return f"{shown} {comparison}"
+
+
+def _steps_and_crowd(outcome: ActionOutcome) -> str:
+    """"21.43 steps and 0.08 crowded entries"."""
+    return (f"{amount(outcome.expected_steps, 'step')} and "
+            f"{amount(outcome.expected_crowded, 'crowded entry', 'crowded entries')}")
+
+
+def _compared(outcome: ActionOutcome, mine: ActionOutcome) -> str:
+    """An alternative's numbers against the plan's: "23.36 steps (1.94 more) and ..."."""
+    steps = _difference(outcome.expected_steps, mine.expected_steps)
+    crowd = _difference(outcome.expected_crowded, mine.expected_crowded)
+    if steps == crowd == "the same":
+        return f"the same {_steps_and_crowd(outcome)}"
+    steps_words = f"{amount(outcome.expected_steps, 'step')} ({steps})"
+    if max(outcome.expected_crowded, mine.expected_crowded) < _EXACT:
+        return steps_words  # no crowd either way: nothing to compare
+    crowd_words = amount(outcome.expected_crowded, "crowded entry", "crowded entries")
+    return f"{steps_words} and {crowd_words} ({crowd})"
 
 
 def _measure(plan: Plan) -> str:
@@ -48,14 +99,21 @@ def _measure(plan: Plan) -> str:
     return f"counting each crowded entry as {weight:g} extra {steps}"
 
 
-def paper_answer(plan: Plan, action_words: str, place_words: str) -> str:
-    """The paper's contrastive answer, exactly (section III-D)."""
+def paper_answer(plan: Plan, action_words: str, place_words: str,
+                 asked_place: str | None = None) -> str:
+    """The paper's contrastive answer, exactly (section III-D).
+
+    ``asked_place`` words the state after "taking a different action" when the corpus
+    asks it differently ("on the way to the lobby" for "towards the lobby"); by default
+    the state is worded the same both times, as in the paper.
+    """
     goal = plan.objective.phrase
+    asked_place = place_words if asked_place is None else asked_place
     if not plan.optimal:  # a policy evaluated from outside: do not claim optimality
         return (f"The robot {action_words} {place_words}, because it is part of the given "
                 f"robotic plan, which is not optimal for {goal}.")
     return (f"The robot {action_words} {place_words}, because it is part of the optimal "
-            f"robotic plan to achieve {goal}, while taking a different action {place_words} "
+            f"robotic plan to achieve {goal}, while taking a different action {asked_place} "
             f"cannot guarantee {goal}.")
 
 
@@ -85,20 +143,19 @@ def numbers_text(plan: Plan, book: PhraseBook, cell: int, corpus: Corpus) -> str
     planned = plan.action(cell)
     names = alternative_names(book, cell, corpus, outcomes)
     mine = next(o for o in outcomes if o.action is planned)
-    parts = [f"Following the plan from there takes {mine.expected_steps:.2f} steps and "
-             f"{mine.expected_crowded:.2f} crowded entries on average to reach the "
-             f"destination."]
+    parts = [f"Following the plan from there takes {_steps_and_crowd(mine)} on average to "
+             "reach the destination."]
     clauses = []
     for outcome in outcomes:
         if outcome.action is planned:
             continue
+        if not outcome.can_reach:
+            clauses.append(f"{names[outcome.action]} could leave the robot unable to reach "
+                           "the destination")
+            continue
         bump = (f"bump into {blocker(plan.mdp.grid_map, cell, outcome.action)} and "
                 if outcome.blocked else "")
-        clauses.append(
-            f"{names[outcome.action]} would {bump}take {outcome.expected_steps:.2f} steps "
-            f"({_difference(outcome.expected_steps, mine.expected_steps, 'steps')}) and "
-            f"{outcome.expected_crowded:.2f} crowded entries "
-            f"({_difference(outcome.expected_crowded, mine.expected_crowded, 'entries')})")
+        clauses.append(f"{names[outcome.action]} would {bump}take {_compared(outcome, mine)}")
     parts.append("Instead, " + "; ".join(clauses) + ".")
     others = [o for o in outcomes if o.action is not planned]
     tied = [names[o.action] for o in others if o.is_tied]
@@ -109,10 +166,10 @@ def numbers_text(plan: Plan, book: PhraseBook, cell: int, corpus: Corpus) -> str
         parts.append(f"Every other action still reaches the destination, but at a higher "
                      f"expected cost for {plan.objective.phrase} ({_measure(plan)}) than the "
                      f"plan's {mine.expected_cost:.2f}.")
-    else:
-        lost = [names[o.action] for o in others if not o.can_reach]
-        parts.append(f"{join_words(lost).capitalize()} could leave the robot unable to reach "
-                     "the destination.")
+    elif any(o.can_reach for o in others):
+        parts.append(f"The others that still reach the destination cost more for "
+                     f"{plan.objective.phrase} ({_measure(plan)}) than the plan's "
+                     f"{mine.expected_cost:.2f}.")
     return " ".join(parts)
 
 
@@ -126,11 +183,12 @@ def contrast_text(plan: Plan, book: PhraseBook, cell: int, corpus: Corpus,
     action_words, place_words = book.words(cell, corpus)
     bump = (f"bump into {blocker(plan.mdp.grid_map, cell, foil)} and "
             if theirs.blocked else "")
-    head = (f"The robot {action_words} rather than {names[foil]} {place_words}, because "
-            f"{names[foil]} would {bump}take {theirs.expected_steps:.2f} steps and "
-            f"{theirs.expected_crowded:.2f} crowded entries on average to reach the "
-            f"destination, against {mine.expected_steps:.2f} steps and "
-            f"{mine.expected_crowded:.2f} crowded entries for {names[planned]}")
+    if not theirs.can_reach:
+        return (f"The robot {action_words} {place_words} rather than {names[foil]}, because "
+                f"{names[foil]} could leave the robot unable to reach the destination.")
+    head = (f"The robot {action_words} {place_words} rather than {names[foil]}, because "
+            f"{names[foil]} would {bump}take {_steps_and_crowd(theirs)} on average to reach "
+            f"the destination, against {_steps_and_crowd(mine)} for {names[planned]}")
     if theirs.is_tied:
         return f"{head}: the same expected cost ({_measure(plan)}); {_TIE_RULE}."
     return (f"{head}: an expected cost of {theirs.expected_cost:.2f} instead of "
@@ -163,6 +221,7 @@ def state_summary(plan: Plan, book: PhraseBook, cell: int) -> str:
     else:
         where = "It is off the nominal route, and the plan never leads there."
     steps, crowded = (float(values[cell]) for values in policy_expectations(plan))
-    return (f"{where} From there the plan takes {steps:.2f} steps and {crowded:.2f} crowded "
-            "entries on average to reach the destination.")
+    return (f"{where} From there the plan takes {amount(steps, 'step')} and "
+            f"{amount(crowded, 'crowded entry', 'crowded entries')} on average to reach the "
+            "destination.")
 

@@ -7,11 +7,11 @@ on arriving, whether the state is off the nominal route) into two phrases, the a
 
 * ``concrete``: cardinal directions and cell ids, "moves east in grid 12";
 * ``landmark``: the high-level world of the paper's Figure 2, named places (the map's
-  ``place_name``: "the start", "the landmark", a ``[names]`` entry), the corridor and the
-  crowded passage: "moves along the corridor in the start", "moves into the crowded
-  passage in the landmark", "moves to the destination from the corridor". A plain cell of
-  the route is placed between the named places around it ("on the way from the start to
-  the landmark"), an off-route one by the nearest named place ("near the landmark");
+  ``place_name``: "the start", "the landmark", a ``[names]`` entry) and areas (the map's
+  regions, the corridor, the crowded passage): "moves along the corridor in the start",
+  "moves into the crowded passage in the landmark", "turns into the alleyway towards the
+  boardroom", "keeps to the highway three steps short of the boardroom" (the words are
+  in ``explanation.landmark_words``);
 * ``egocentric``: turns relative to the robot's heading (the direction of its last move),
   "turns left in grid 22", "goes straight in grid 21"; with no heading yet (at the start)
   the robot "sets off east from grid 20".
@@ -24,8 +24,14 @@ import functools
 from collections import deque
 from typing import NamedTuple
 
+from explanation.landmark_words import (
+    landmark_action,
+    landmark_place,
+    landmark_question_place,
+    place_preposition,
+)
 from explanation.preference import Corpus
-from planning import Action, CellKind, GridMap, Plan, RouteStep, SlipKind, nominal_route
+from planning import Action, GridMap, Plan, RouteStep, SlipKind, nominal_route
 
 __all__ = [
     "RouteContext",
@@ -56,6 +62,8 @@ _VERBS = {
     "turns": ("turn", "turning"),
     "sets": ("set", "setting"),
     "stops": ("stop", "stopping"),
+    "keeps": ("keep", "keeping"),
+    "steps": ("step", "stepping"),
     "leaves": ("leave", "leaving"),
     "stays": ("stay", "staying"),
     "heads": ("head", "heading"),
@@ -134,6 +142,13 @@ class RouteContext:
                  self.grid_map.place_name(self.route[after].cell))
         return names  # type: ignore[return-value]  # both are named by construction
 
+    def leg_position(self, cell: int) -> tuple[int, int]:
+        """Steps from the named place before a plain route cell, and to the one after it."""
+        index = self.position[int(cell)]
+        before = max(i for i in self._named_positions if i < index)
+        after = min(i for i in self._named_positions if i > index)
+        return index - before, after - index
+
     @functools.cached_property
     def nearest_place(self) -> dict[int, str]:
         """Free cell -> the nearest named place by moves (ties: the first found, BFS order)."""
@@ -179,6 +194,15 @@ class Vocabulary(abc.ABC):
         """The place phrase with its preposition: "in grid 12"."""
         return f"in grid {state}"
 
+    def question_place_words(self, context: RouteContext, state: int, action: Action,
+                             heading: Action | None, off_route: bool) -> str:
+        """The place phrase as a question asks it ("... a different action in grid 12?").
+
+        The same as ``place_words`` unless a corpus words a place in a way that reads badly
+        after "take a different action" ("towards the lobby").
+        """
+        return self.place_words(context, state, action, heading, off_route)
+
 
 class ConcreteVocabulary(Vocabulary):
     """Cardinal directions and cell ids: "moves east in grid 12"."""
@@ -216,6 +240,11 @@ class EgocentricVocabulary(Vocabulary):
                        and (heading is None or heading is Action.STOP))
         return f"from grid {state}" if setting_off else f"in grid {state}"
 
+    def question_place_words(self, context: RouteContext, state: int, action: Action,
+                             heading: Action | None, off_route: bool) -> str:
+        """Always "in grid 12": "a different action in grid 20", not "from grid 20"."""
+        return f"in grid {state}"
+
 
 def blocker(grid_map: GridMap, cell: int, direction: Action) -> str:
     """What stops a move from ``cell`` in ``direction``: "an obstacle" or "the wall" (the edge)."""
@@ -226,74 +255,26 @@ def blocker(grid_map: GridMap, cell: int, direction: Action) -> str:
     return "an obstacle" if inside else "the wall"
 
 
-# Places one is "in" (rooms, areas); any other named place one is "at" (a desk, a dock).
-_ENCLOSURES = frozenset({
-    "start", "destination", "landmark", "room", "office", "lobby", "bay", "corner", "hall",
-    "hallway", "ward", "wing", "kitchen", "pharmacy", "boardroom", "atrium", "stairwell",
-    "garage", "warehouse", "yard", "aisle", "corridor", "passage", "lab", "laboratory",
-    "library", "cafeteria", "canteen", "lounge", "area", "zone", "bathroom", "bedroom",
-    "store", "storeroom", "workshop", "theatre", "theater", "clinic", "gym", "park", "garden",
-})
-
-
-def place_preposition(name: str) -> str:
-    """The preposition of a place: "in" a room or area ("in the lobby"), else "at" (a dock).
-
-    The default names ("the start", "the landmark", "landmark 2") take "in", as in the
-    paper's "moves along the corridor in the start".
-    """
-    words = name.lower().replace("-", " ").split()
-    if len(words) >= 2 and words[-2] == "landmark" and words[-1].isdigit():
-        return "in"
-    return "in" if words and words[-1] in _ENCLOSURES else "at"
-
-
-def _area(kind: CellKind) -> str:
-    return "the crowded passage" if kind.is_crowded else "the corridor"
-
-
 class LandmarkVocabulary(Vocabulary):
-    """Named places, the corridor and the crowded passage (the paper's high-level corpus)."""
+    """Named places and areas, the paper's high-level corpus (see ``landmark_words``)."""
 
     corpus = Corpus.LANDMARK
 
     def action_words(self, context: RouteContext, state: int, action: Action,
                      heading: Action | None) -> str:
-        """By what the move enters: "moves to the landmark", "moves along the corridor"..."""
-        if action is Action.STOP:
-            return "stops"
-        grid_map = context.grid_map
-        target = context.plan.mdp.move(state, action)
-        if target == state:
-            return "stays put"
-        name = grid_map.place_name(target)
-        if name is not None:
-            return f"moves to {name}"
-        leaving_crowd = grid_map.is_crowded(state)
-        if grid_map.is_crowded(target):
-            return ("moves through the crowded passage" if leaving_crowd
-                    else "moves into the crowded passage")
-        return "leaves the crowded passage" if leaving_crowd else "moves along the corridor"
+        """By what the move enters: "moves to the landmark", "turns into the alleyway"..."""
+        named = context.grid_map.place_name(state) is not None
+        return landmark_action(context, state, action, heading, use_heading=not named)
 
     def place_words(self, context: RouteContext, state: int, action: Action,
                     heading: Action | None, off_route: bool) -> str:
-        """A named place ("in the start"), else where on the route or near what the cell is."""
-        grid_map = context.grid_map
-        name = grid_map.place_name(state)
-        target = context.plan.mdp.move(state, action)
-        moves_to_place = (action is not Action.STOP and target != state
-                          and grid_map.place_name(target) is not None)
-        if name is not None:
-            # "moves to the pharmacy from the pharmacy counter", not "in" it.
-            return f"from {name}" if moves_to_place else f"{place_preposition(name)} {name}"
-        if moves_to_place:
-            # "moves to the landmark on the way to the landmark" would say it twice.
-            return f"from {_area(grid_map.kind(state))}"
-        if not off_route and context.is_on_route(state):
-            before, after = context.places_around(state)
-            return f"on the way from {before} to {after}"
-        nearest = context.nearest_place.get(state)
-        return f"near {nearest}" if nearest else f"in {_area(grid_map.kind(state))}"
+        """A named place ("in the start"), else where on its leg ("towards the lobby")."""
+        return landmark_place(context, state, action, heading, off_route)
+
+    def question_place_words(self, context: RouteContext, state: int, action: Action,
+                             heading: Action | None, off_route: bool) -> str:
+        """"on the way to the lobby" for "towards the lobby", "next to the lobby"..."""
+        return landmark_question_place(context, state, action, heading, off_route)
 
 
 _VOCABULARIES = {vocabulary.corpus: vocabulary for vocabulary in

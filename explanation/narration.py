@@ -35,6 +35,7 @@ from explanation.corpus import (
     route_context,
 )
 from explanation.explain import find_states
+from explanation.landmark_words import area_of
 from explanation.preference import Corpus, Preference
 from planning import Action, Plan, SlipKind
 
@@ -65,27 +66,34 @@ def _slip_direction(step: ExecutedStep, corpus: Corpus) -> str:
 
 
 def _outcome_place(context: RouteContext, step: ExecutedStep, corpus: Corpus) -> str:
-    """Where a slip took the robot: "into grid 14", "into the crowded passage"."""
+    """Where a slip took the robot: "into grid 14", "onto the highway", "along the highway".
+
+    In the landmark corpus, a slip within one area goes "along" it (or "deeper into" a
+    crowded one); one into another area names it.
+    """
     if corpus is not Corpus.LANDMARK:
         return f"into grid {step.outcome_cell}"
     grid_map = context.grid_map
     name = grid_map.place_name(step.outcome_cell)
     if name is not None:
         return f"{'into' if place_preposition(name) == 'in' else 'to'} {name}"
-    if grid_map.is_crowded(step.outcome_cell):
-        return "into the crowded passage"
-    return "into the corridor" if grid_map.is_crowded(step.cell) else "along the corridor"
+    here, there = area_of(grid_map, step.cell), area_of(grid_map, step.outcome_cell)
+    if here != there:
+        return there.into
+    if there.crowded:
+        return f"deeper into {there.noun}"
+    return f"{'along' if there.is_linear else 'across'} {there.noun}"
 
 
 def _stayed_place(context: RouteContext, step: ExecutedStep, corpus: Corpus) -> str:
-    """Where the robot stayed: "in grid 13", "in the landmark", "in the corridor"."""
+    """Where the robot stayed: "in grid 13", "in the landmark", "on the highway"."""
     if corpus is not Corpus.LANDMARK:
         return f"in grid {step.cell}"
     grid_map = context.grid_map
     name = grid_map.place_name(step.cell)
     if name is not None:
         return f"{place_preposition(name)} {name}"
-    return "in the crowded passage" if grid_map.is_crowded(step.cell) else "in the corridor"
+    return area_of(grid_map, step.cell).inside
 
 
 def _sentence(context: RouteContext, step: ExecutedStep, corpus: Corpus,

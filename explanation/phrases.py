@@ -2,7 +2,8 @@
 
 Questions instantiate the paper's template with words "taken from the displayed
 explanation sentences" (section III-D), so a phrase is understood in every corpus at once:
-"grid 12", "the landmark" and "on the way from the start to the landmark" name states;
+"grid 12", "the landmark", "towards the landmark" and its question form "on the way to
+the landmark" name states;
 "move east", "turn left" and "move into the crowded passage" name actions, the last two
 relative to the state (the robot's heading there, the cell the move enters).
 """
@@ -89,9 +90,10 @@ class PhraseBook:
         for cell in self.order:
             action = self.plan.action(cell)
             for vocabulary in _VOCABULARIES:
-                place = vocabulary.place_words(self.context, cell, action, self.heading(cell),
-                                               cell in self.off_route)
-                _add_place(index, place, cell)
+                for wording in (vocabulary.place_words, vocabulary.question_place_words):
+                    place = wording(self.context, cell, action, self.heading(cell),
+                                    cell in self.off_route)
+                    _add_place(index, place, cell)
             name = grid_map.place_name(cell)
             if name is not None:
                 _add_place(index, name, cell)
@@ -124,6 +126,12 @@ class PhraseBook:
         return find_corpus(corpus).words(self.context, cell, action, self.heading(cell),
                                          not self.context.is_on_route(cell))
 
+    def question_place(self, cell: int, corpus: Corpus, action: Action | None = None) -> str:
+        """The place phrase of ``corpus`` as a question asks it ("on the way to the lobby")."""
+        action = self.plan.action(cell) if action is None else action
+        return find_corpus(corpus).question_place_words(
+            self.context, cell, action, self.heading(cell), not self.context.is_on_route(cell))
+
     def actions(self, cell: int, phrase: str) -> list[Action]:
         """The actions available in ``cell`` that ``phrase`` names in any corpus.
 
@@ -138,9 +146,10 @@ class PhraseBook:
         return named
 
     def _action_phrases(self, cell: int, action: Action) -> set[str]:
-        phrases = {base_form(vocabulary.action_words(self.context, cell, action,
-                                                     self.heading(cell)))
-                   for vocabulary in _VOCABULARIES}
+        # With the robot's heading there, and without it: the plain wording ("move along
+        # the corridor") names a move as well as the one that marks a turn ("keep to ...").
+        phrases = {base_form(vocabulary.action_words(self.context, cell, action, heading))
+                   for vocabulary in _VOCABULARIES for heading in (self.heading(cell), None)}
         if action is Action.STOP:
             return phrases | {"stop", "stop there", "halt"}
         word = action.word

@@ -28,7 +28,7 @@ from explanation.answers import (
 from explanation.contrast import action_outcomes
 from explanation.corpus import base_form, third_person
 from explanation.errors import QuestionError, quoted
-from explanation.explain import explain
+from explanation.explain import Explanation, explain
 from explanation.phrases import PhraseBook, normalize, phrase_book
 from explanation.preference import Corpus, Preference
 from explanation.what_if import blocked_answer
@@ -167,7 +167,8 @@ def _why(plan: Plan, book: PhraseBook, corpus: Corpus, action_text: str,
                       f"it {action_words} there. ")
     texts, numbers = [], []
     for cell in matching[:_MAX_STATES]:
-        template = paper_answer(plan, *book.words(cell, corpus))
+        template = paper_answer(plan, *book.words(cell, corpus),
+                                asked_place=book.question_place(cell, corpus))
         if template not in texts:
             texts.append(template)
         numbers_words = numbers_text(plan, book, cell, corpus)
@@ -240,6 +241,9 @@ def _when(plan: Plan, book: PhraseBook, corpus: Corpus, action_text: str) -> tup
             places.append(place)
     if not cells:
         text = f"The robot never {spoken} on its nominal route."
+    elif len(places) > 1 and all(place.startswith("in grid ") for place in places):
+        grids = [place.removeprefix("in grid ") for place in places]
+        text = f"The robot {spoken} in grids {join_words(grids)}."
     else:
         text = f"The robot {spoken} {join_words(places)}."
     return text, {"action": phrase, "cells": cells}
@@ -325,13 +329,13 @@ def questions(plan: Plan, preference: Preference) -> list[str]:
 
     for sentence in explanation.sentences:
         offer(f"Why does the robot {base_form(sentence.action_words)} rather than take a "
-              f"different action {sentence.place_words}?")
-    moving = [s.state for s in explanation.sentences if s.action is not Action.STOP]
-    cell = moving[0] if moving else book.context.route[0].cell
-    action_words, place_words = book.words(cell, preference.corpus)
+              f"different action {book.question_place(sentence.state, preference.corpus)}?")
+    cell = _focus(explanation, book)
+    action_words, _ = book.words(cell, preference.corpus)
+    place_words = book.question_place(cell, preference.corpus)
     others = sorted((o for o in action_outcomes(plan, cell) if o.action is not plan.action(cell)),
-                    key=lambda outcome: outcome.expected_cost)
-    if others:  # the runner-up action as the foil
+                    key=lambda outcome: (outcome.blocked, outcome.expected_cost))
+    if others:  # the runner-up action as the foil, a move that does not bump if there is one
         foil = others[0].action
         foil_words = base_form(book.words(cell, preference.corpus, foil)[0])
         if preference.corpus is Corpus.CONCRETE:
@@ -351,3 +355,15 @@ def questions(plan: Plan, preference: Preference) -> list[str]:
     if plain:
         offer(f"What if grid {plain[-1]} were blocked?")
     return listed
+
+
+def _focus(explanation: Explanation, book: PhraseBook) -> int:
+    """The state the listed why-not and when questions ask about.
+
+    The first turn of the explanation (the move differs from the heading on arriving: a
+    decision a user is likely to wonder about), else its first move, else the start.
+    """
+    moving = [s for s in explanation.sentences if s.action is not Action.STOP]
+    turning = [s for s in moving if s.heading not in (None, Action.STOP, s.action)]
+    chosen = (turning or moving)[:1]
+    return chosen[0].state if chosen else book.context.route[0].cell

@@ -1,3 +1,4 @@
+import itertools
 import re
 
 import pytest
@@ -55,8 +56,8 @@ def test_sentences_are_data_worded_by_every_corpus(shortest_plan):
     ]
     assert by_corpus[Corpus.LANDMARK].texts() == [
         "The robot moves into the crowded passage in the landmark.",
-        "The robot leaves the crowded passage on the way from the landmark to the destination.",
-        "The robot moves along the corridor on the way from the landmark to the destination.",
+        "The robot turns out of the crowded passage towards the destination.",
+        "The robot turns to follow the corridor two steps short of the destination.",
         "The robot moves to the destination from the corridor.",
         "The robot stops in the destination.",
     ]
@@ -75,7 +76,9 @@ def test_egocentric_sets_off_from_the_start(shortest_plan):
 _CASES = [(name, objective, corpus) for name in bundled_map_names() for objective in Objective
           for corpus in Corpus]
 _DOUBLED = re.compile(r"\b(\w+) \1\b", re.IGNORECASE)
-_SENTENCE = re.compile(r"^The robot [a-z' -]+ (in|at|from|on the way from|near) [a-z0-9' -]+\.$")
+_SENTENCE = re.compile(r"^The robot [a-z' -]+ "
+                       r"(in|at|from|on|near|towards|past|[a-z]+ steps short of) "
+                       r"[a-z0-9' -]+\.$")
 
 
 @pytest.fixture(scope="module")
@@ -103,6 +106,9 @@ def test_every_route_state_in_order_in_good_form(plans, name, objective, corpus)
         assert "None" not in text
         assert not _DOUBLED.search(text), text
         assert _SENTENCE.match(text), text
+    if corpus is Corpus.LANDMARK:  # high level: no cell ids, no sentence said twice in a row
+        assert not any(re.search(r"\d", text) for text in texts), texts
+        assert all(a != b for a, b in itertools.pairwise(texts)), texts
 
 
 @pytest.mark.parametrize("name", bundled_map_names())
@@ -126,7 +132,7 @@ def test_contingency_off_route_sentence(shortest_plan):
     assert texts[9] == "(off route) The robot moves south in grid 15."
     landmark = explain(shortest_plan, Preference(corpus=Corpus.LANDMARK),
                        Coverage.CONTINGENCY).texts()
-    assert "(off route) The robot moves into the crowded passage near the landmark." in landmark
+    assert "(off route) The robot turns into the crowded passage near the landmark." in landmark
 
 
 @pytest.mark.parametrize(("locality", "specificity", "states"), [
@@ -202,6 +208,56 @@ def test_named_places_take_the_right_preposition():
     plan = solve(GridMDP(warehouse), Objective.BALANCED)
     texts = explain(plan, Preference(Objective.BALANCED, corpus=Corpus.LANDMARK,
                                      specificity=Specificity.ALL)).texts()
-    assert texts[0] == "The robot moves along the corridor at the loading dock."
-    assert "The robot leaves the crowded passage at the pallet scale." in texts
+    assert texts[0] == "The robot moves along the highway at the loading dock."
+    assert "The robot steps out of the crowd into the alleyway at the pallet scale." in texts
     assert texts[-1] == "The robot stops in the shipping office."
+
+
+def test_landmark_corpus_reads_a_long_route_as_progress():
+    # Regions name the areas, turns are marked, and a long straight leg counts down to the
+    # next named place instead of repeating one sentence.
+    plan = solve(GridMDP(load_map("office")), Objective.SAFEST)
+    texts = explain(plan, Preference(Objective.SAFEST, corpus=Corpus.LANDMARK)).texts()
+    assert texts == [
+        "The robot moves along the highway in the lobby.",
+        "The robot keeps to the highway towards the north-east stairwell.",
+        "The robot keeps to the highway ten steps short of the north-east stairwell.",
+        "The robot keeps to the highway nine steps short of the north-east stairwell.",
+        "The robot turns to follow the highway towards the north-east stairwell.",
+        "The robot keeps to the highway seven steps short of the north-east stairwell.",
+        "The robot keeps to the highway six steps short of the north-east stairwell.",
+        "The robot keeps to the highway five steps short of the north-east stairwell.",
+        "The robot keeps to the highway four steps short of the north-east stairwell.",
+        "The robot keeps to the highway three steps short of the north-east stairwell.",
+        "The robot keeps to the highway two steps short of the north-east stairwell.",
+        "The robot moves to the north-east stairwell from the highway.",
+        "The robot moves along the highway in the north-east stairwell.",
+        "The robot keeps to the highway towards the boardroom.",
+        "The robot keeps to the highway two steps short of the boardroom.",
+        "The robot moves to the boardroom from the highway.",
+        "The robot stops in the boardroom.",
+    ]
+
+
+def test_landmark_corpus_turns_into_regions_and_crowds():
+    plan = solve(GridMDP(load_map("office")), Objective.BALANCED)
+    texts = explain(plan, Preference(Objective.BALANCED, corpus=Corpus.LANDMARK)).texts()
+    assert texts[1:4] == ["The robot keeps to the highway towards the water cooler.",
+                          "The robot turns into the alleyway towards the water cooler.",
+                          "The robot keeps to the alleyway three steps short of the water "
+                          "cooler."]
+    assert "The robot steps out of the crowd into the alleyway at the water cooler." in texts
+    shortest = solve(GridMDP(load_map("office")), Objective.SHORTEST)
+    assert explain(shortest, Preference(corpus=Corpus.LANDMARK)).texts()[:2] == [
+        "The robot moves into the crowded atrium in the lobby.",
+        "The robot goes through the crowded atrium towards the coffee bar."]
+
+
+def test_a_region_named_like_a_place_is_not_an_area():
+    # The hospital's region "waiting room" and its place "the waiting room": the cells of
+    # the region are the crowded passage, so no sentence goes "through the waiting room
+    # towards the waiting room".
+    plan = solve(GridMDP(load_map("hospital")), Objective.SHORTEST)
+    texts = explain(plan, Preference(corpus=Corpus.LANDMARK)).texts()
+    assert "The robot turns into the crowded passage towards the waiting room." in texts
+    assert "The robot goes through the crowded passage in the waiting room." in texts

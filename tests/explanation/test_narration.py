@@ -3,7 +3,7 @@ import itertools
 import pytest
 
 from explanation import Corpus, ExecutedStep, Preference, PreferenceError, narrate
-from planning import Action, SlipKind
+from planning import Action, GridMDP, Objective, SlipKind, load_map, solve
 
 # A synthetic run of the shortest plan on the paper map with every kind of slip:
 # (cell, action, slip); the outcome is where the MDP's move takes it.
@@ -83,12 +83,16 @@ def test_landmark_narration(trace, shortest_plan):
     sentences = narrate(trace, shortest_plan, Preference(corpus=Corpus.LANDMARK))
     assert sentences[0] == ("The robot tried to move along the corridor in the start but "
                             "slipped and stayed in the start.")
-    assert sentences[4] == ("The robot tried to move along the corridor on the way from the "
-                            "start to the landmark but slipped sideways along the corridor.")
-    assert sentences[5] == "The robot moves into the crowded passage near the landmark."
-    assert sentences[7] == ("The robot tried to leave the crowded passage on the way from the "
-                            "landmark to the destination but slipped backwards into the "
-                            "crowded passage.")
+    assert sentences[2] == ("The robot tried to keep to the corridor towards the landmark but "
+                            "slipped sideways into an obstacle and stayed in the corridor.")
+    assert sentences[4] == ("The robot tried to turn to follow the corridor towards the "
+                            "landmark but slipped sideways along the corridor.")
+    assert sentences[5] == "The robot turns into the crowded passage near the landmark."
+    assert sentences[7] == ("The robot tried to leave the crowded passage towards the "
+                            "destination but slipped backwards deeper into the crowded "
+                            "passage.")
+    assert sentences[11] == ("The robot tried to move to the destination from the corridor but "
+                             "slipped sideways into the wall and stayed in the corridor.")
     assert sentences[-1] == "The robot stops in the destination."
 
 
@@ -105,3 +109,22 @@ def test_locality_and_specificity_select_steps(trace, shortest_plan):
 def test_narration_with_a_segment_off_the_route(trace, safest_plan):
     with pytest.raises(PreferenceError, match="cell 13 is not on the safest route"):
         narrate(trace, safest_plan, Preference.parse("safest", "segment:13-destination"))
+
+
+def test_landmark_narration_names_the_map_regions():
+    office = load_map("office")
+    mdp = GridMDP(office)
+    plan = solve(mdp, Objective.SAFEST)
+    steps = [ExecutedStep(cell, action, mdp.move(cell, action),
+                          mdp.move(cell, slip.direction(action)), slip)
+             for cell, action, slip in ((79, Action.EAST, SlipKind.INTENDED),
+                                        (80, Action.NORTH, SlipKind.STAY),
+                                        (80, Action.NORTH, SlipKind.BACK))]
+    assert narrate(steps, plan, Preference(Objective.SAFEST, corpus=Corpus.LANDMARK)) == (
+        "The robot moves along the highway nine steps short of the north-east stairwell.",
+        "The robot tried to turn to follow the highway towards the north-east stairwell but "
+        "slipped and stayed on the highway.",
+        # facing north after the spin, the robot now goes straight on
+        "The robot tried to keep to the highway towards the north-east stairwell but slipped "
+        "backwards into the wall and stayed on the highway.",
+    )

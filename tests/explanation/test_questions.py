@@ -11,7 +11,9 @@ from explanation import (
     explain,
     questions,
 )
+from explanation.answers import amount
 from explanation.corpus import base_form
+from explanation.phrases import phrase_book
 from planning import (
     MOVES,
     GridMDP,
@@ -46,7 +48,8 @@ def test_answer_numbers_follow(shortest_plan):
     assert result.text[len(PAPER_ANSWER) + 1:] == (
         "Following the plan from there takes 5.43 steps and 1.41 crowded entries on average "
         "to reach the destination. Instead, moving north would bump into an obstacle and take "
-        "6.48 steps (1.05 more) and 1.41 crowded entries (the same); moving south would take "
+        "6.48 steps (1.05 more) and 1.41 crowded entries (slightly fewer); moving south would "
+        "take "
         "7.42 steps (1.99 more) and 1.46 crowded entries (0.05 more); moving west would take "
         "7.37 steps (1.94 more) and 1.35 crowded entries (0.06 fewer). Every other action "
         "still reaches the destination, but at a higher expected cost for the shortest route "
@@ -102,10 +105,17 @@ def test_question_in_every_corpus_wording(shortest_plan):
 
 
 def test_ambiguous_landmark_wording_answers_each_state(shortest_plan):
+    # "towards the landmark" (asked "on the way to the landmark") names grids 21 and 22;
+    # "move along the corridor", the plain wording, names the move in both.
     result = answer("Why does the robot move along the corridor rather than take a different "
-                    "action on the way from the start to the landmark?", shortest_plan,
+                    "action on the way to the landmark?", shortest_plan,
                     Preference(corpus=Corpus.LANDMARK))
     assert [s["cell"] for s in result.details["states"]] == [21, 22]
+    assert result.text.startswith(
+        "The robot keeps to the corridor towards the landmark, because it is part of the "
+        "optimal robotic plan to achieve the shortest route, while taking a different action "
+        "on the way to the landmark cannot guarantee the shortest route. The robot turns to "
+        "follow the corridor towards the landmark, because")
     assert "In grid 21, following the plan" in result.text
     assert "In grid 22, following the plan" in result.text
 
@@ -122,7 +132,7 @@ def test_why_not(shortest_plan):
                     shortest_plan, Preference())
     assert result.kind is QuestionKind.WHY_NOT
     assert result.text == (
-        "The robot moves east rather than moving north in grid 12, because moving north would "
+        "The robot moves east in grid 12 rather than moving north, because moving north would "
         "bump into an obstacle and take 6.48 steps and 1.41 crowded entries on average to "
         "reach the destination, against 5.43 steps and 1.41 crowded entries for moving east: "
         "an expected cost of 6.48 instead of 5.43 for the shortest route (counting steps).")
@@ -158,11 +168,15 @@ def test_what(shortest_plan):
 def test_when(shortest_plan):
     result = answer("When does the robot move north?", shortest_plan, Preference())
     assert result.kind is QuestionKind.WHEN
-    assert result.text == "The robot moves north in grid 22, in grid 17, in grid 13 and in grid 9."
+    assert result.text == "The robot moves north in grids 22, 17, 13 and 9."
     assert result.details["cells"] == [22, 17, 13, 9]
     turning = answer("When does the robot turn left?", shortest_plan,
                      Preference(corpus=Corpus.EGOCENTRIC))
-    assert turning.text == "The robot turns left in grid 22, in grid 13 and in grid 9."
+    assert turning.text == "The robot turns left in grids 22, 13 and 9."
+    landmark = answer("When does the robot turn to follow the corridor?", shortest_plan,
+                      Preference(corpus=Corpus.LANDMARK))
+    assert landmark.text == ("The robot turns to follow the corridor towards the landmark and "
+                             "two steps short of the destination.")
     never = answer("When does the robot move west?", shortest_plan, Preference())
     assert never.text == "The robot never moves west on its nominal route."
 
@@ -222,7 +236,7 @@ def test_questions_lists_one_per_sentence_then_other_kinds(shortest_plan):
         "Why does the robot move east rather than take a different action in grid 8?",
         "Why does the robot move north rather than take a different action in grid 9?",
         "Why does the robot stop rather than take a different action in grid 4?",
-        "Why does the robot move east rather than north in grid 12?",
+        "Why does the robot move east rather than west in grid 12?",
         "When does the robot move east?",
         "What does the robot do in grid 15?",
         "What if grid 9 were blocked?",
@@ -240,9 +254,10 @@ def test_every_listed_question_is_answered(name, objective, corpus):
     preference = Preference(objective, corpus=corpus)
     sentences = explain(plan, preference).sentences
     listed = questions(plan, preference)
+    book = phrase_book(plan)
     for sentence in sentences:
         question = (f"Why does the robot {base_form(sentence.action_words)} rather than take a "
-                    f"different action {sentence.place_words}?")
+                    f"different action {book.question_place(sentence.state, corpus)}?")
         assert question in listed
         result = answer(question, plan, preference)
         assert result.kind is QuestionKind.WHY
@@ -265,3 +280,46 @@ def test_what_if_a_cell_the_plan_never_reaches(paper_map):
     result = answer("What if grid 15 were blocked?", certain, Preference())
     assert result.text == ("If grid 15 were blocked, nothing would change: the plan never "
                            "takes the robot there, not even by slipping.")
+
+
+def test_listed_questions_read_naturally_in_every_corpus():
+    plan = solve(GridMDP(load_map("office")), Objective.SAFEST)
+    landmark = questions(plan, Preference(Objective.SAFEST, corpus=Corpus.LANDMARK))
+    assert ("Why does the robot keep to the highway rather than take a different action on "
+            "the way to the north-east stairwell?") in landmark
+    assert ("Why does the robot keep to the highway rather than take a different action "
+            "three steps short of the north-east stairwell?") in landmark
+    assert ("Why does the robot move to the boardroom rather than take a different action "
+            "next to the boardroom?") in landmark
+    assert "When does the robot turn to follow the highway?" in landmark
+    assert not any(f"different action {word} " in question for question in landmark
+                   for word in ("towards", "from", "past"))
+    egocentric = questions(plan, Preference(Objective.SAFEST, corpus=Corpus.EGOCENTRIC))
+    assert egocentric[0] == ("Why does the robot set off east rather than take a different "
+                             "action in grid 76?")
+    assert "Why does the robot turn left rather than turn around in grid 80?" in egocentric
+    assert "When does the robot turn left?" in egocentric
+    assert not any("from grid" in question for question in egocentric)
+    concrete = questions(plan, Preference(Objective.SAFEST))
+    assert "Why does the robot move north rather than west in grid 80?" in concrete
+    assert answer("When does the robot move north?", plan, Preference()).text == (
+        "The robot moves north in grids 80, 71, 62, 53, 44, 35, 26 and 17.")
+
+
+def test_numbers_are_worded_whole_or_to_two_decimals():
+    assert [amount(1.0, "step"), amount(4.0 + 1e-9, "step"), amount(1.004, "step"),
+            amount(0.0, "crowded entry", "crowded entries"),
+            amount(0.003, "crowded entry", "crowded entries")] == [
+        "1 step", "4 steps", "1.00 steps", "no crowded entries", "almost no crowded entries"]
+    # Next to the office's boardroom no slip can lead into a crowd: "no crowded entries",
+    # not "0.00"; a near tie is "slightly more", not "0.00 more" nor "the same".
+    plan = solve(GridMDP(load_map("office")), Objective.SAFEST)
+    text = answer("Why does the robot move west rather than take a different action in "
+                  "grid 5?", plan, Preference(Objective.SAFEST)).text
+    assert ("Following the plan from there takes 1.33 steps and no crowded entries on "
+            "average to reach the destination.") in text
+    assert "0.00" not in text
+    tie = answer("Why does the robot move east rather than take a different action in grid "
+                 "76?", plan, Preference(Objective.SAFEST)).text
+    assert ("moving west would take 21.43 steps (slightly more) and 0.08 crowded entries "
+            "(slightly more)") in tie
