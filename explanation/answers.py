@@ -21,7 +21,7 @@ from explanation.preference import Corpus
 from planning import Action, Plan
 
 __all__ = ["alternative_names", "amount", "cell_details", "contrast_text", "join_words",
-           "numbers_text", "paper_answer", "state_summary"]
+           "number", "numbers_text", "paper_answer", "state_summary"]
 
 #: How the plan breaks ties (planning.solver): the first tied move in this order.
 _TIE_RULE = "the plan takes the first of tied moves in the order north, south, east, west"
@@ -36,6 +36,12 @@ def join_words(words: list[str]) -> str:
 
 _EXACT = 1e-6  # this near a whole number, an expectation is one (a certain outcome)
 _SHOWN = 0.005  # below this two decimals would round it away
+
+
+def number(value: float) -> str:
+    """A finite expectation as a number: whole ones whole ("4"), others to two decimals."""
+    nearest = round(value)
+    return str(nearest) if abs(value - nearest) < _EXACT else f"{value:.2f}"
 
 
 def amount(value: float, unit: str, plural: str | None = None) -> str:
@@ -66,9 +72,7 @@ def _difference(value: float, reference: float) -> str:
     comparison = "more" if delta > 0 else "fewer"
     if abs(delta) < _SHOWN:
         return f"slightly {comparison}"
-    size = abs(delta)
-    shown = str(round(size)) if abs(size - round(size)) < _EXACT else f"{size:.2f}"
-    return f"{shown} {comparison}"
+    return f"{number(abs(delta))} {comparison}"
 
 
 def _steps_and_crowd(outcome: ActionOutcome) -> str:
@@ -88,6 +92,11 @@ def _compared(outcome: ActionOutcome, mine: ActionOutcome) -> str:
         return steps_words  # no crowd either way: nothing to compare
     crowd_words = amount(outcome.expected_crowded, "crowded entry", "crowded entries")
     return f"{steps_words} and {crowd_words} ({crowd})"
+
+
+def _sentence_start(text: str) -> str:
+    """``text`` with a capital first letter, the rest kept ("the X-ray room" stays so)."""
+    return text[:1].upper() + text[1:]
 
 
 def _measure(plan: Plan) -> str:
@@ -160,7 +169,7 @@ def numbers_text(plan: Plan, book: PhraseBook, cell: int, corpus: Corpus) -> str
     others = [o for o in outcomes if o.action is not planned]
     tied = [names[o.action] for o in others if o.is_tied]
     if tied:
-        parts.append(f"{join_words(tied).capitalize()} would cost the same ({_measure(plan)}); "
+        parts.append(f"{_sentence_start(join_words(tied))} would cost the same ({_measure(plan)}); "
                      f"{_TIE_RULE}.")
     elif all(o.can_reach for o in others):
         parts.append(f"Every other action still reaches the destination, but at a higher "

@@ -2,7 +2,7 @@
 
 from __future__ import annotations
 
-from explanation.answers import join_words
+from explanation.answers import amount, join_words, number
 from explanation.contrast import policy_expectations
 from explanation.corpus import route_context
 from explanation.explain import Coverage, walk
@@ -19,6 +19,21 @@ def _grids(cells: list[int]) -> str:
     if len(cells) > _LISTED_CELLS:
         return f"{len(cells)} cells, from grid {cells[0]} to grid {cells[-1]}"
     return ("grid " if len(cells) == 1 else "grids ") + join_words([str(c) for c in cells])
+
+
+def _averages(steps: float, crowded: float, new_steps: float, new_crowded: float) -> str:
+    """E[steps] and E[crowded entries] from the start, before and after, in words."""
+    def entries(value: float) -> str:
+        return amount(value, "crowded entry", "crowded entries")
+
+    if amount(new_steps, "step") == amount(steps, "step") and (
+            entries(new_crowded) == entries(crowded)):
+        return (f"on average it would still take about {amount(steps, 'step')} and "
+                f"{entries(crowded)}")
+    text = f"on average it would take {amount(new_steps, 'step')} instead of {number(steps)}"
+    if entries(new_crowded) == entries(crowded):
+        return f"{text}, and still {entries(crowded)}"
+    return f"{text}, and {entries(new_crowded)} instead of {number(crowded)}"
 
 
 def blocked_answer(plan: Plan, cell: int) -> tuple[str, dict]:
@@ -55,12 +70,7 @@ def blocked_answer(plan: Plan, cell: int) -> tuple[str, dict]:
                               for values in policy_expectations(new_plan))
     details.update(reachable=True, new_route=new_route, new_expected_steps=new_steps,
                    new_expected_crowded=new_crowded)
-    if f"{new_steps:.2f} {new_crowded:.2f}" == f"{steps:.2f} {crowded:.2f}":
-        averages = (f"on average it would still take about {steps:.2f} steps and "
-                    f"{crowded:.2f} crowded entries")
-    else:
-        averages = (f"on average it would take {new_steps:.2f} steps instead of {steps:.2f}, "
-                    f"and {new_crowded:.2f} crowded entries instead of {crowded:.2f}")
+    averages = _averages(steps, crowded, new_steps, new_crowded)
     if new_route == old_route:
         if cell not in {step.cell for step in walk(plan, Coverage.CONTINGENCY)}:
             return (f"If {where} were blocked, nothing would change: the plan never takes the "

@@ -21,6 +21,7 @@ from planning import (
     TransitionModel,
     bundled_map_names,
     load_map,
+    parse_map,
     solve,
 )
 
@@ -323,3 +324,19 @@ def test_numbers_are_worded_whole_or_to_two_decimals():
                  "76?", plan, Preference(Objective.SAFEST)).text
     assert ("moving west would take 21.43 steps (slightly more) and 0.08 crowded entries "
             "(slightly more)") in tie
+
+
+def test_what_if_without_crowds_says_no_crowded_entries():
+    ring = parse_map('name = "ring"\nlayout = """\nS . .\n. # .\n. . D\n"""\n', "ring.toml")
+    plan = solve(GridMDP(ring), Objective.SHORTEST)
+    assert answer("What if grid 7 were blocked?", plan, Preference()).text == (
+        "If grid 7 were blocked, the robot would no longer pass through grids 3, 6 and 7, and "
+        "would go through grids 1, 2 and 5 instead: still 4 steps. On average it would take "
+        "5.33 steps instead of 5.17, and still no crowded entries.")
+    # the two ways round tie at the start: said so, with the tie rule
+    tie = answer("Why does the robot move south rather than take a different action in grid "
+                 "0?", plan, Preference()).text
+    assert ("moving east would take the same 5.17 steps and no crowded entries; moving west "
+            "would bump into the wall") in tie
+    assert tie.endswith("Moving east would cost the same (counting steps); the plan takes the "
+                        "first of tied moves in the order north, south, east, west.")
