@@ -68,8 +68,8 @@ def _slip_direction(step: ExecutedStep, corpus: Corpus) -> str:
 def _outcome_place(context: RouteContext, step: ExecutedStep, corpus: Corpus) -> str:
     """Where a slip took the robot: "into grid 14", "onto the highway", "along the highway".
 
-    In the landmark corpus, a slip within one area goes "along" it (or "deeper into" a
-    crowded one); one into another area names it.
+    In the landmark corpus, a slip within one area goes "along" it (or "through" a crowded
+    one or a hall); one into another area names it.
     """
     if corpus is not Corpus.LANDMARK:
         return f"into grid {step.outcome_cell}"
@@ -80,9 +80,9 @@ def _outcome_place(context: RouteContext, step: ExecutedStep, corpus: Corpus) ->
     here, there = area_of(grid_map, step.cell), area_of(grid_map, step.outcome_cell)
     if here != there:
         return there.into
-    if there.crowded:
-        return f"deeper into {there.noun}"
-    return f"{'along' if there.is_linear else 'across'} {there.noun}"
+    if there.crowded or not there.is_linear:
+        return f"through {there.noun}"
+    return f"along {there.noun}"
 
 
 def _stayed_place(context: RouteContext, step: ExecutedStep, corpus: Corpus) -> str:

@@ -89,7 +89,7 @@ def test_landmark_narration(trace, shortest_plan):
                             "landmark but slipped sideways along the corridor.")
     assert sentences[5] == "The robot turns into the crowded passage near the landmark."
     assert sentences[7] == ("The robot tried to leave the crowded passage towards the "
-                            "destination but slipped backwards deeper into the crowded "
+                            "destination but slipped backwards through the crowded "
                             "passage.")
     assert sentences[11] == ("The robot tried to move to the destination from the corridor but "
                              "slipped sideways into the wall and stayed in the corridor.")
