@@ -361,9 +361,14 @@ def _focus(explanation: Explanation, book: PhraseBook) -> int:
     """The state the listed why-not and when questions ask about.
 
     The first turn of the explanation (the move differs from the heading on arriving: a
-    decision a user is likely to wonder about), else its first move, else the start.
+    decision a user is likely to wonder about), preferring one its corpus words as a turn
+    ("turns into the alleyway"; the landmark corpus does not at named places), else its
+    first move after setting off
+    ("When does the robot go straight?", not "... set off north?"), else the start.
     """
     moving = [s for s in explanation.sentences if s.action is not Action.STOP]
     turning = [s for s in moving if s.heading not in (None, Action.STOP, s.action)]
-    chosen = (turning or moving)[:1]
+    worded_as_turns = [s for s in turning if s.action_words.startswith("turns")]
+    under_way = [s for s in moving if s.heading is not None]
+    chosen = (worded_as_turns or turning or under_way or moving)[:1]
     return chosen[0].state if chosen else book.context.route[0].cell
