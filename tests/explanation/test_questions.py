@@ -340,3 +340,12 @@ def test_what_if_without_crowds_says_no_crowded_entries():
             "would bump into the wall") in tie
     assert tie.endswith("Moving east would cost the same (counting steps); the plan takes the "
                         "first of tied moves in the order north, south, east, west.")
+
+
+def test_a_straight_route_asks_about_going_straight():
+    plan = solve(GridMDP(load_map("office")), Objective.SHORTEST)
+    listed = questions(plan, Preference(corpus=Corpus.EGOCENTRIC))
+    assert listed[-4:-2] == ["Why does the robot go straight rather than turn around in grid 67?",
+                             "When does the robot go straight?"]
+    assert answer(listed[-3], plan, Preference(corpus=Corpus.EGOCENTRIC)).text == (
+        "The robot goes straight in grids 67, 58, 49, 40, 31, 22 and 13.")
