@@ -10,6 +10,7 @@ corpus, or why that option would explain nothing.
 from __future__ import annotations
 
 import itertools
+import re
 from collections.abc import Callable
 from dataclasses import dataclass
 
@@ -25,6 +26,9 @@ __all__ = ["DEFAULTS", "Choice", "Prompt", "element_prompt", "parse_changes", "p
 DEFAULTS = {"objective": "shortest", "locality": "global", "specificity": "all",
             "corpus": "concrete"}
 
+#: A reply picking a choice by number: ASCII digits ("²" is a digit to ``str.isdigit`` but
+#: not to ``int``), few enough for ``int`` (which refuses more than 4300).
+_CHOICE_NUMBER = re.compile(r"[0-9]{1,9}")
 _QUESTIONS = {
     "objective": "What should the robot's route optimise?",
     "locality": "Which part of the route do you want explained?",
@@ -99,7 +103,7 @@ class Prompt:
         word = " ".join(reply.split()).lower()
         if not word and self.default:
             word = self.default
-        if word.isascii() and word.isdigit() and 1 <= int(word) <= len(self.choices):
+        if _CHOICE_NUMBER.fullmatch(word) and 1 <= int(word) <= len(self.choices):
             return self.choices[int(word) - 1]
         for choice in self.choices:
             if word == choice.value.lower() or word in choice.aliases:

@@ -66,7 +66,7 @@ def run_output_folder(folder: str | Path, force: bool = False) -> Iterator[Path]
         created = [part for part in (path, *path.parents) if not part.exists()]
     except OSError:
         created = []  # prepare_output_folder reports it
-    path = prepare_output_folder(path, force)
+    path = prepare_output_folder(folder, force)
     before = {name: _stamp(path / name) for name in RUN_FILES}
     try:
         yield path
