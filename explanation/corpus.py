@@ -150,21 +150,22 @@ class RouteContext:
         return index - before, after - index
 
     @functools.cached_property
-    def nearest_place(self) -> dict[int, str]:
-        """Free cell -> the nearest named place by moves (ties: the first found, BFS order)."""
+    def nearest_place(self) -> dict[int, tuple[str, int]]:
+        """Free cell -> (the nearest named place, how many moves away); BFS, first found wins."""
         mdp = self.plan.mdp
         named = [c for c in range(self.grid_map.num_cells)
                  if self.grid_map.is_free(c) and self.grid_map.place_name(c) is not None]
-        nearest = {cell: self.grid_map.place_name(cell) for cell in named}
+        nearest = {cell: (self.grid_map.place_name(cell), 0) for cell in named}
         queue = deque(named)
         while queue:
             cell = queue.popleft()
+            name, moves = nearest[cell]
             for next_cell in mdp.neighbours[cell]:
                 next_cell = int(next_cell)
                 if next_cell not in nearest:
-                    nearest[next_cell] = nearest[cell]
+                    nearest[next_cell] = (name, moves + 1)
                     queue.append(next_cell)
-        return nearest  # type: ignore[return-value]
+        return nearest  # type: ignore[return-value]  # every name is set by construction
 
 
 @functools.lru_cache(maxsize=16)

@@ -151,7 +151,7 @@ class _Context(Protocol):
     def route_heading(self, cell: int) -> Action | None: ...
 
     @property
-    def nearest_place(self) -> dict[int, str]: ...
+    def nearest_place(self) -> dict[int, tuple[str, int]]: ...
 
 
 def _turn(action: Action, heading: Action | None) -> str | None:
@@ -238,7 +238,9 @@ def landmark_place(context: _Context, state: int, action: Action, heading: Actio
 
     A named place is "in"/"at" it (or "from" it when the move enters another named place);
     a cell whose move enters a named place is "from" its area; a plain route cell is placed
-    on its leg (see the module docstring); a cell off the route by the nearest named place.
+    on its leg (see the module docstring); a cell off the route by the nearest named place
+    and how far it is: "next to the lobby", "near the lobby" (two moves), "four steps from
+    the lobby".
     """
     grid_map = context.grid_map
     name = grid_map.place_name(state)
@@ -264,8 +266,12 @@ def landmark_place(context: _Context, state: int, action: Action, heading: Actio
         if passed is not None:
             return f"past {passed}"
         return f"{number_word(to_go)} steps short of {towards}"
-    nearest = context.nearest_place.get(state)
-    return f"near {nearest}" if nearest else area_of(grid_map, state).inside
+    if state not in context.nearest_place:  # a map without named places
+        return area_of(grid_map, state).inside
+    nearest, moves = context.nearest_place[state]
+    if moves <= 1:
+        return f"next to {nearest}"
+    return f"near {nearest}" if moves == 2 else f"{number_word(moves)} steps from {nearest}"
 
 
 def landmark_question_place(context: _Context, state: int, action: Action,

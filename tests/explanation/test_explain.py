@@ -77,7 +77,7 @@ _CASES = [(name, objective, corpus) for name in bundled_map_names() for objectiv
           for corpus in Corpus]
 _DOUBLED = re.compile(r"\b(\w+) \1\b", re.IGNORECASE)
 _SENTENCE = re.compile(r"^The robot [a-z' -]+ "
-                       r"(in|at|from|on|near|towards|past|[a-z]+ steps short of) "
+                       r"(in|at|from|on|near|next to|towards|past|[a-z]+ steps (?:short of|from)) "
                        r"[a-z0-9' -]+\.$")
 
 
@@ -132,7 +132,9 @@ def test_contingency_off_route_sentence(shortest_plan):
     assert texts[9] == "(off route) The robot moves south in grid 15."
     landmark = explain(shortest_plan, Preference(corpus=Corpus.LANDMARK),
                        Coverage.CONTINGENCY).texts()
-    assert "(off route) The robot turns into the crowded passage near the landmark." in landmark
+    assert ("(off route) The robot turns into the crowded passage three steps from the "
+            "landmark.") in landmark
+    assert "(off route) The robot keeps to the corridor near the landmark." in landmark
 
 
 @pytest.mark.parametrize(("locality", "specificity", "states"), [
