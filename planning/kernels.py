@@ -147,74 +147,124 @@ def _backed_move(weights, stay_probability, entry_cost, values, cell, move, unit
 
 
 @numba.njit(**_JIT)
-def _best_move(neighbours, weights, stay_probability, entry_cost, values,
-               cell):  # pragma: no cover - compiled
-    """The smallest self-loop-eliminated move value in ``cell``, and that move."""
-    around = _neighbourhood(neighbours, entry_cost, values, cell)
-    best, best_move = np.inf, 0
-    for move in range(4):
-        value = _solved_move(weights, stay_probability, entry_cost, cell, move, 1.0, around)
-        if value < best:
-            best, best_move = value, move
-    return best, best_move
+def _lagged_terms(neighbours, after, cell):  # pragma: no cover - compiled
+    """Per direction: the value part and the self-coupling (0 or 1) of ``U(n_m)``.
+
+    A blocked direction is the cell itself: ``U(n) = U(s)``. A neighbour later in the
+    sweep order with a larger ``U`` has not been updated yet; it enters as
+    ``U(s) + (U(n) - U(s))`` with the difference lagged (from before this update), so
+    a sweep stops feeding back the stale level of values upstream (see
+    ``optimal_sweeps``). Any other neighbour enters with its current value.
+    """
+    here = after[cell]
+    t0, t1, t2, t3 = (neighbours[cell, 0], neighbours[cell, 1], neighbours[cell, 2],
+                      neighbours[cell, 3])
+    u0, u1, u2, u3 = after[t0], after[t1], after[t2], after[t3]
+    c0 = 1.0 if t0 == cell or (t0 > cell and u0 > here) else 0.0
+    c1 = 1.0 if t1 == cell or (t1 > cell and u1 > here) else 0.0
+    c2 = 1.0 if t2 == cell or (t2 > cell and u2 > here) else 0.0
+    c3 = 1.0 if t3 == cell or (t3 > cell and u3 > here) else 0.0
+    return (u0 - c0 * here, u1 - c1 * here, u2 - c2 * here, u3 - c3 * here, c0, c1, c2, c3)
 
 
 @numba.njit(**_JIT)
-def optimal_sweeps(neighbours, weights, stay_probability, entry_cost, order, values,
-                   tolerance, max_sweeps):  # pragma: no cover - compiled
-    """Gauss-Seidel sweeps of the optimal Bellman equation over ``order`` (destination excluded).
+def _lagged_value(weights, stay_probability, cost, terms):  # pragma: no cover - compiled
+    """``min_a`` of the move values with the self-coupling of ``terms`` solved exactly.
 
-    Every sweep runs forward through ``order`` (destination side first), until the
-    largest change of a sweep is below ``tolerance`` or ``max_sweeps`` were made; returns
-    the sweep count. (Alternating forward and backward sweeps took 1.7 times as many
-    sweeps on random maps: a backward sweep carries little of the information that
-    flows out from the destination.)
+    Returns inf when every move's mass stays or goes upstream (the caller then uses the
+    plain update).
     """
-    count = order.shape[0]
+    v0, v1, v2, v3, c0, c1, c2, c3 = terms
+    best = np.inf
+    for move in range(4):
+        w0, w1, w2, w3 = weights[move, 0], weights[move, 1], weights[move, 2], weights[move, 3]
+        coupling = stay_probability + w0 * c0 + w1 * c1 + w2 * c2 + w3 * c3
+        if coupling < 1.0 - 1e-12:
+            value = (1.0 + cost + w0 * v0 + w1 * v1 + w2 * v2 + w3 * v3) / (1.0 - coupling)
+            best = min(best, value)
+    return best
+
+
+@numba.njit(**_JIT)
+def _plain_update(neighbours, weights, stay_probability, entry_cost, after,
+                  cell):  # pragma: no cover - compiled
+    """``U(s)`` from the current neighbour values, only the true self-loop solved."""
+    around = _neighbourhood(neighbours, entry_cost, after, cell, True)
+    best = np.inf
+    for move in range(4):
+        best = min(best, _solved_move(weights, stay_probability, entry_cost, cell, move, 1.0,
+                                      around))
+    return best + entry_cost[cell]
+
+
+@numba.njit(**_JIT)
+def optimal_sweeps(neighbours, weights, stay_probability, entry_cost, order, after,
+                   tolerance, max_sweeps):  # pragma: no cover - compiled
+    """Gauss-Seidel sweeps of the optimal Bellman equation on ``after = V + entry_cost``.
+
+    The cells must be numbered in sweep order (``order`` increasing; the destination,
+    cell 0, excluded). Each sweep runs forward (destination side first; alternating
+    directions took 1.7 times as many sweeps) and updates each cell to the fixed point
+    of its own equation, ``U(s) = c(s) + min_a Q(s, a)``, in which the not yet updated
+    upstream neighbours enter as ``U(s) + (U(n) - U(s))_lagged``: their lagged
+    difference, not their stale value. Plain Gauss-Seidel moves a wrong level of values
+    out by a few breadth-first levels per sweep (every upstream weight feeds it back);
+    lagging differences instead removed it in one sweep and cut the sweeps 3-5 times on
+    random maps. The fixed point is the same (at it, lagged and current agree). Stops
+    when the largest change of a sweep is below ``tolerance``; returns the sweep count.
+    """
     for sweep in range(max_sweeps):
         change = 0.0
-        for position in range(count):
+        for position in range(order.shape[0]):
             cell = order[position]
-            best, _ = _best_move(neighbours, weights, stay_probability, entry_cost, values,
-                                 cell)
-            change = max(change, abs(best - values[cell]))
-            values[cell] = best
+            cost = entry_cost[cell]
+            best = _lagged_value(weights, stay_probability, cost,
+                                 _lagged_terms(neighbours, after, cell))
+            if best == np.inf:
+                best = _plain_update(neighbours, weights, stay_probability, entry_cost,
+                                     after, cell)
+            change = max(change, abs(best - after[cell]))
+            after[cell] = best
         if change < tolerance:
             return sweep + 1
     return max_sweeps
 
 
 @numba.njit(**_JIT)
-def equal_split_sweeps(neighbours, success_probability, side_probability, stay_probability,
-                       entry_cost, order, after, tolerance, max_sweeps):  # pragma: no cover
+def equal_split_sweeps(neighbours, weights, success_probability, side_probability,
+                       stay_probability, entry_cost, order, after, tolerance,
+                       max_sweeps):  # pragma: no cover - compiled
     """``optimal_sweeps`` for slip models whose left, right and back weights are equal.
 
-    Works on ``after = V + entry_cost``. With ``p`` the probability of each sideways or
-    backward slip, ``Q(s, a) = 1 + p_stay U(s) + p * sum_m U(n_m) + (p_int - p) U(n_a)``,
-    so (for ``p_int >= p``) the best move heads for the open neighbour with the smallest
-    ``U``, or into a wall when staying is better: two candidates per cell instead of four.
+    With ``p`` the probability of each sideways or backward slip,
+    ``Q(s, a) = 1 + p_stay U(s) + p * sum_m U(n_m) + (p_int - p) U(n_a)``: the move
+    enters only through ``U(n_a)``, so two candidates per cell replace four, the best
+    move among directions without self-coupling and the best among those with it.
     """
     gain = success_probability - side_probability
-    count = order.shape[0]
     for sweep in range(max_sweeps):
         change = 0.0
-        for position in range(count):
+        for position in range(order.shape[0]):
             cell = order[position]
-            u0, u1, u2, u3, b0, b1, b2, b3 = _neighbourhood(neighbours, entry_cost, after,
-                                                            cell, True)
-            blocked = b0 + b1 + b2 + b3
-            lowest = min(min(np.inf if b0 else u0, np.inf if b1 else u1),
-                         min(np.inf if b2 else u2, np.inf if b3 else u3))
-            total = 1.0 + side_probability * (u0 + u1 + u2 + u3)
-            here = entry_cost[cell]
-            self_probability = stay_probability + side_probability * blocked
-            value = (total + gain * lowest + self_probability * here) / (1.0 - self_probability)
-            if blocked > 0.0 and self_probability + gain < 1.0:
-                into_wall = self_probability + gain
-                value = min(value, (total + into_wall * here) / (1.0 - into_wall))
-            value += here
-            change = max(change, abs(value - after[cell]))
-            after[cell] = value
+            cost = entry_cost[cell]
+            v0, v1, v2, v3, c0, c1, c2, c3 = _lagged_terms(neighbours, after, cell)
+            coupled = c0 + c1 + c2 + c3
+            base = 1.0 + cost + side_probability * (v0 + v1 + v2 + v3)
+            shared = stay_probability + side_probability * coupled
+            free_best = min(min(np.inf if c0 else v0, np.inf if c1 else v1),
+                            min(np.inf if c2 else v2, np.inf if c3 else v3))
+            coupled_best = min(min(v0 if c0 else np.inf, v1 if c1 else np.inf),
+                               min(v2 if c2 else np.inf, v3 if c3 else np.inf))
+            best = np.inf
+            if coupled < 4.0 and shared < 1.0:
+                best = (base + gain * free_best) / (1.0 - shared)
+            if coupled > 0.0 and shared + gain < 1.0 - 1e-12:
+                best = min(best, (base + gain * coupled_best) / (1.0 - shared - gain))
+            if best == np.inf:  # every direction upstream or blocked: the plain update
+                best = _plain_update(neighbours, weights, stay_probability, entry_cost,
+                                     after, cell)
+            change = max(change, abs(best - after[cell]))
+            after[cell] = best
         if change < tolerance:
             return sweep + 1
     return max_sweeps

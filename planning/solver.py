@@ -241,15 +241,15 @@ def _kernel_iteration(mdp: GridMDP, weight: float,
     q_swept = np.empty((count, 4))
     sweep_tolerance = tolerance / 2
     while True:
+        after = swept + cost
         if equal_split:
-            after = swept + cost
-            kernels.equal_split_sweeps(neighbours, model.success_probability, side,
-                                       tables.stay_probability, cost, sweep, after,
+            kernels.equal_split_sweeps(neighbours, tables.weights, model.success_probability,
+                                       side, tables.stay_probability, cost, sweep, after,
                                        sweep_tolerance, _MAX_SWEEPS)
-            swept = after - cost
         else:
             kernels.optimal_sweeps(neighbours, tables.weights, tables.stay_probability,
-                                   cost, sweep, swept, sweep_tolerance, _MAX_SWEEPS)
+                                   cost, sweep, after, sweep_tolerance, _MAX_SWEEPS)
+        swept = after - cost
         residual = kernels.bellman_residual(neighbours, tables.weights,
                                             tables.stay_probability, cost, sweep, swept,
                                             q_swept)
