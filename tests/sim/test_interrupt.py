@@ -1,0 +1,76 @@
+"""Ctrl-C (SIGINT) during a run: exit 1, one line saying so, and no file left behind.
+
+Real subprocesses (``python -m sim``) interrupted at three moments: during the physics
+(after the first step's progress line), during the rendering of the GIF (after the last
+step's line, while frames are rendered and encoded), and during the demo's execution
+(once its transcript is written). A run is all or nothing: the folder it created is
+removed with whatever it had written; no ``run.gif`` or ``*.tmp`` remains.
+"""
+
+from __future__ import annotations
+
+import signal
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+ROOT = Path(__file__).resolve().parents[2]
+INTERRUPTED = "navexplain: interrupted; nothing half-written was left behind\n"
+
+
+def _start(*arguments: str) -> subprocess.Popen:
+    return subprocess.Popen([sys.executable, "-m", "sim", *arguments], cwd=ROOT,
+                            stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+
+
+def _interrupt(process: subprocess.Popen) -> tuple[int, str]:
+    """Send SIGINT; the exit code and the rest of stderr."""
+    process.send_signal(signal.SIGINT)
+    _, rest = process.communicate(timeout=60)
+    return process.returncode, rest
+
+
+def _left_in(folder: Path) -> list[str]:
+    return sorted(path.name for path in folder.rglob("*")) if folder.exists() else []
+
+
+def test_sigint_during_the_physics_leaves_nothing(tmp_path):
+    out = tmp_path / "run"
+    process = _start("execute", "paper", "--out", str(out))
+    first = process.stderr.readline()
+    assert first == "step 1: grid 20 east -> grid 21\n"
+    code, rest = _interrupt(process)
+    assert code == 1
+    assert rest.endswith(INTERRUPTED) and rest.count("navexplain:") == 1
+    assert "Traceback" not in rest
+    assert not out.exists()
+
+
+def test_sigint_during_the_rendering_leaves_no_partial_gif(tmp_path):
+    out = tmp_path / "run"
+    process = _start("execute", "paper", "--out", str(out))
+    for line in process.stderr:  # the physics runs first, then the frames are rendered
+        if "(arrived at the destination)" in line:
+            break
+    time.sleep(0.3)
+    code, rest = _interrupt(process)
+    assert code == 1
+    assert rest == INTERRUPTED
+    assert _left_in(out) == []
+    assert not out.exists()
+
+
+def test_sigint_during_the_demo_execution_removes_its_transcript_too(tmp_path):
+    out = tmp_path / "demo"
+    process = _start("demo", "--out", str(out))
+    deadline = time.monotonic() + 60
+    while not (out / "transcript.json").exists() and time.monotonic() < deadline:
+        time.sleep(0.05)
+    assert (out / "transcript.json").exists(), process.stderr.read()
+    time.sleep(0.5)
+    code, rest = _interrupt(process)
+    assert code == 1
+    assert rest.endswith(INTERRUPTED)
+    assert "Traceback" not in rest
+    assert _left_in(out) == []
