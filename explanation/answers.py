@@ -88,8 +88,8 @@ def _compared(outcome: ActionOutcome, mine: ActionOutcome) -> str:
     if steps == crowd == "the same":
         return f"the same {_steps_and_crowd(outcome)}"
     steps_words = f"{amount(outcome.expected_steps, 'step')} ({steps})"
-    if max(outcome.expected_crowded, mine.expected_crowded) < _EXACT:
-        return steps_words  # no crowd either way: nothing to compare
+    if max(outcome.expected_crowded, mine.expected_crowded) < _SHOWN:
+        return steps_words  # (almost) no crowd either way: nothing to compare
     crowd_words = amount(outcome.expected_crowded, "crowded entry", "crowded entries")
     return f"{steps_words} and {crowd_words} ({crowd})"
 

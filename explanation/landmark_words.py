@@ -36,7 +36,7 @@ _NUMBER_WORDS = ("zero", "one", "two", "three", "four", "five", "six", "seven", 
 _ROADS = frozenset({"highway", "road", "street", "avenue", "boulevard", "walkway", "concourse",
                     "platform", "bridge", "ramp", "track"})
 # Areas one follows (besides any "...way"), rather than crosses.
-_LINEAR = _ROADS | {"corridor", "passage", "aisle", "line", "lane", "path", "hallway", "ramp"}
+_LINEAR = _ROADS | {"corridor", "passage", "aisle", "line", "lane", "path", "hallway"}
 
 
 # Places one is "in" (rooms, areas); any other named place one is "at" (a desk, a dock).
@@ -227,7 +227,7 @@ def _passed_place(context: _Context, state: int) -> str | None:
     for next_cell in context.plan.mdp.neighbours[state]:
         next_cell = int(next_cell)
         name = grid_map.place_name(next_cell)
-        if name is not None and next_cell != state and not context.is_on_route(next_cell):
+        if name is not None and not context.is_on_route(next_cell):
             return name
     return None
 
@@ -269,7 +269,7 @@ def landmark_place(context: _Context, state: int, action: Action, heading: Actio
     if state not in context.nearest_place:  # a map without named places
         return area_of(grid_map, state).inside
     nearest, moves = context.nearest_place[state]
-    if moves <= 1:
+    if moves == 1:
         return f"next to {nearest}"
     return f"near {nearest}" if moves == 2 else f"{number_word(moves)} steps from {nearest}"
 
