@@ -349,7 +349,11 @@ def questions(plan: Plan, preference: Preference) -> list[str]:
                     for next_cell in plan.mdp.successor_distribution(step.cell, step.action)
                     if not book.context.is_on_route(next_cell)]
     if slipped_into:
-        offer(f"What does the robot do in grid {slipped_into[0]}?")
+        # In the corpus's words when they name that one state ("next to the lobby").
+        place = book.question_place(slipped_into[0], preference.corpus)
+        if book.cells(place) != [slipped_into[0]]:
+            place = f"in grid {slipped_into[0]}"
+        offer(f"What does the robot do {place}?")
     plain = [step.cell for step in book.context.route[1:-1]
              if plan.mdp.grid_map.place_name(step.cell) is None]
     if plain:

@@ -349,3 +349,21 @@ def test_a_straight_route_asks_about_going_straight():
                              "When does the robot go straight?"]
     assert answer(listed[-3], plan, Preference(corpus=Corpus.EGOCENTRIC)).text == (
         "The robot goes straight in grids 67, 58, 49, 40, 31, 22 and 13.")
+
+
+def test_landmark_questions_on_the_paper_map(shortest_plan):
+    preference = Preference(corpus=Corpus.LANDMARK)
+    listed = questions(shortest_plan, preference)
+    assert listed[-4:] == [
+        "Why does the robot turn to follow the corridor rather than keep to the corridor on "
+        "the way to the landmark?",
+        "When does the robot turn to follow the corridor?",
+        "What does the robot do next to the start?",  # grid 15, the only state worded so
+        "What if grid 9 were blocked?",
+    ]
+    assert answer(listed[-2], shortest_plan, preference).details["states"][0]["cell"] == 15
+    why_not = answer(listed[-4], shortest_plan, preference)
+    assert why_not.details["cell"] == 22
+    assert why_not.text.startswith("The robot turns to follow the corridor towards the landmark "
+                                   "rather than keeping to the corridor, because keeping to the "
+                                   "corridor would take 8.12 steps")
