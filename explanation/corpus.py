@@ -25,6 +25,7 @@ from collections import deque
 from typing import NamedTuple
 
 from explanation.landmark_words import (
+    blocker,
     landmark_action,
     landmark_place,
     landmark_question_place,
@@ -245,15 +246,6 @@ class EgocentricVocabulary(Vocabulary):
                              heading: Action | None, off_route: bool) -> str:
         """Always "in grid 12": "a different action in grid 20", not "from grid 20"."""
         return f"in grid {state}"
-
-
-def blocker(grid_map: GridMap, cell: int, direction: Action) -> str:
-    """What stops a move from ``cell`` in ``direction``: "an obstacle" or "the wall" (the edge)."""
-    row, col = grid_map.row_col(cell)
-    d_row, d_col = direction.delta
-    row, col = row + d_row, col + d_col
-    inside = 0 <= row < grid_map.num_rows and 0 <= col < grid_map.num_cols
-    return "an obstacle" if inside else "the wall"
 
 
 class LandmarkVocabulary(Vocabulary):

@@ -10,7 +10,8 @@ the map (``GridMap.place_name``) and by the *area* a cell lies in:
 
 A move is worded by what it enters and, between named places, whether the robot keeps its
 heading: "keeps to the highway", "turns into the alleyway", "goes through the crowded
-passage", "leaves the crowded atrium for the highway", "moves to the boardroom". At a named
+passage", "leaves the crowded atrium for the highway", "moves to the boardroom" ("runs into
+an obstacle" for a move the map blocks). At a named
 place the paper's plain wording is kept ("moves along the corridor in the start").
 
 A plain state of the nominal route lies on a *leg*, the stretch between two named places
@@ -26,8 +27,8 @@ from typing import NamedTuple, Protocol
 
 from planning import Action, GridMap, Plan, RouteStep
 
-__all__ = ["Area", "area_of", "landmark_action", "landmark_place", "landmark_question_place",
-           "number_word", "place_preposition"]
+__all__ = ["Area", "area_of", "blocker", "landmark_action", "landmark_place",
+           "landmark_question_place", "number_word", "place_preposition"]
 
 _NUMBER_WORDS = ("zero", "one", "two", "three", "four", "five", "six", "seven", "eight",
                  "nine", "ten", "eleven", "twelve", "thirteen", "fourteen", "fifteen",
@@ -59,6 +60,15 @@ def place_preposition(name: str) -> str:
     if len(words) >= 2 and words[-2] == "landmark" and words[-1].isdigit():
         return "in"
     return "in" if words and words[-1] in _ENCLOSURES else "at"
+
+
+def blocker(grid_map: GridMap, cell: int, direction: Action) -> str:
+    """What stops a move from ``cell`` in ``direction``: "an obstacle" or "the wall" (the edge)."""
+    row, col = grid_map.row_col(cell)
+    d_row, d_col = direction.delta
+    row, col = row + d_row, col + d_col
+    inside = 0 <= row < grid_map.num_rows and 0 <= col < grid_map.num_cols
+    return "an obstacle" if inside else "the wall"
 
 
 def number_word(count: int) -> str:
@@ -178,7 +188,7 @@ def landmark_action(context: _Context, state: int, action: Action, heading: Acti
     grid_map = context.grid_map
     target = context.plan.mdp.move(state, action)
     if target == state:
-        return "stays put"
+        return f"runs into {blocker(grid_map, state, action)}"
     name = grid_map.place_name(target)
     if name is not None:
         return f"moves to {name}"

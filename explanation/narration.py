@@ -13,7 +13,8 @@ the preference's locality and specificity select (``find_states``); None for the
 * a slip into an obstacle or the map's edge: "... but slipped north into an obstacle and
   stayed in grid 13." / "... but slipped east into the wall and stayed in grid 13."; an
   intended move into one (only a policy from elsewhere does that): "... but bumped into an
-  obstacle and stayed in grid 13.".
+  obstacle and stayed in grid 13." (landmark: "The robot ran into an obstacle towards the
+  landmark and stayed in the corridor.").
 
 The egocentric corpus tracks the robot's real heading (``heading_after``): it turns to
 face each intended move; a sideways slip is a wrong turn that leaves it facing the slip's
@@ -113,6 +114,9 @@ def _sentence(context: RouteContext, step: ExecutedStep, corpus: Corpus,
         if direction is None:
             return f"{tried} slipped and stayed {stayed}."
         what = blocker(context.grid_map, step.cell, direction)
+        if step.slip is SlipKind.INTENDED and corpus is Corpus.LANDMARK:
+            # its words for a blocked move already say so: "runs into an obstacle"
+            return f"The robot ran into {what} {place_words} and stayed {stayed}."
         if step.slip is SlipKind.INTENDED:
             return f"{tried} bumped into {what} and stayed {stayed}."
         return f"{tried} slipped {_slip_direction(step, corpus)} into {what} and stayed {stayed}."

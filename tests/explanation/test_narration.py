@@ -130,3 +130,16 @@ def test_landmark_narration_names_the_map_regions():
         "The robot tried to keep to the highway towards the north-east stairwell but slipped "
         "backwards into the wall and stayed on the highway.",
     )
+
+
+def test_an_intended_move_into_an_obstacle(shortest_plan):
+    # Only a policy from elsewhere drives into an obstacle; every corpus says it bumped.
+    steps = [ExecutedStep(21, Action.NORTH, 21, 21, SlipKind.INTENDED)]
+    told = [narrate(steps, shortest_plan, Preference(corpus=corpus))[0] for corpus in Corpus]
+    assert told == [
+        "The robot tried to move north in grid 21 but bumped into an obstacle and stayed in "
+        "grid 21.",
+        "The robot ran into an obstacle towards the landmark and stayed in the corridor.",
+        "The robot tried to head north in grid 21 but bumped into an obstacle and stayed in "
+        "grid 21.",
+    ]
