@@ -10,7 +10,7 @@ on arriving, whether the state is off the nominal route) into two phrases, the a
   ``place_name``: "the start", "the landmark", a ``[names]`` entry) and areas (the map's
   regions, the corridor, the crowded passage): "moves along the corridor in the start",
   "moves into the crowded passage in the landmark", "turns into the alleyway towards the
-  boardroom", "keeps to the highway three steps short of the boardroom" (the words are
+  boardroom", "keeps to the highway three steps from the boardroom" (the words are
   in ``explanation.landmark_words``);
 * ``egocentric``: turns relative to the robot's heading (the direction of its last move),
   "turns left in grid 22", "goes straight in grid 21"; with no heading yet (at the start)

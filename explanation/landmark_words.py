@@ -17,7 +17,7 @@ place the paper's plain wording is kept ("moves along the corridor in the start"
 A plain state of the nominal route lies on a *leg*, the stretch between two named places
 of the route. Its place phrase says where the leg leads when the robot sets out or changes
 course ("towards the boardroom"), names a place it passes ("past the print room"), and
-otherwise how far the next place is ("three steps short of the boardroom"), so that a long
+otherwise how far the next place is ("three steps from the boardroom"), so that a long
 straight leg reads as progress, not as one sentence repeated.
 """
 
@@ -275,7 +275,7 @@ def landmark_place(context: _Context, state: int, action: Action, heading: Actio
         passed = _passed_place(context, state)
         if passed is not None:
             return f"past {passed}"
-        return f"{number_word(to_go)} steps short of {towards}"
+        return f"{number_word(to_go)} steps from {towards}"
     if state not in context.nearest_place:  # a map without named places
         return area_of(grid_map, state).inside
     nearest, moves = context.nearest_place[state]

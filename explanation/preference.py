@@ -158,6 +158,10 @@ class Locality:
         """
         locality = text if isinstance(text, Locality) else cls._parse_text(str(text), grid_map)
         if grid_map is not None:
+            if locality.kind is LocalityKind.REGION:  # the map's spelling of the name
+                spelled = {" ".join(name.split()): name for name in grid_map.regions}
+                locality = _replace_fields(locality, target=spelled.get(locality.target,
+                                                                        locality.target))
             locality.check(grid_map)
         return locality
 

@@ -57,7 +57,7 @@ def test_sentences_are_data_worded_by_every_corpus(shortest_plan):
     assert by_corpus[Corpus.LANDMARK].texts() == [
         "The robot moves into the crowded passage in the landmark.",
         "The robot turns out of the crowded passage towards the destination.",
-        "The robot turns to follow the corridor two steps short of the destination.",
+        "The robot turns to follow the corridor two steps from the destination.",
         "The robot moves to the destination from the corridor.",
         "The robot stops in the destination.",
     ]
@@ -223,19 +223,19 @@ def test_landmark_corpus_reads_a_long_route_as_progress():
     assert texts == [
         "The robot moves along the highway in the lobby.",
         "The robot keeps to the highway towards the north-east stairwell.",
-        "The robot keeps to the highway ten steps short of the north-east stairwell.",
-        "The robot keeps to the highway nine steps short of the north-east stairwell.",
+        "The robot keeps to the highway ten steps from the north-east stairwell.",
+        "The robot keeps to the highway nine steps from the north-east stairwell.",
         "The robot turns to follow the highway towards the north-east stairwell.",
-        "The robot keeps to the highway seven steps short of the north-east stairwell.",
-        "The robot keeps to the highway six steps short of the north-east stairwell.",
-        "The robot keeps to the highway five steps short of the north-east stairwell.",
-        "The robot keeps to the highway four steps short of the north-east stairwell.",
-        "The robot keeps to the highway three steps short of the north-east stairwell.",
-        "The robot keeps to the highway two steps short of the north-east stairwell.",
+        "The robot keeps to the highway seven steps from the north-east stairwell.",
+        "The robot keeps to the highway six steps from the north-east stairwell.",
+        "The robot keeps to the highway five steps from the north-east stairwell.",
+        "The robot keeps to the highway four steps from the north-east stairwell.",
+        "The robot keeps to the highway three steps from the north-east stairwell.",
+        "The robot keeps to the highway two steps from the north-east stairwell.",
         "The robot moves to the north-east stairwell from the highway.",
         "The robot moves along the highway in the north-east stairwell.",
         "The robot keeps to the highway towards the boardroom.",
-        "The robot keeps to the highway two steps short of the boardroom.",
+        "The robot keeps to the highway two steps from the boardroom.",
         "The robot moves to the boardroom from the highway.",
         "The robot stops in the boardroom.",
     ]
@@ -246,7 +246,7 @@ def test_landmark_corpus_turns_into_regions_and_crowds():
     texts = explain(plan, Preference(Objective.BALANCED, corpus=Corpus.LANDMARK)).texts()
     assert texts[1:4] == ["The robot keeps to the highway towards the water cooler.",
                           "The robot turns into the alleyway towards the water cooler.",
-                          "The robot keeps to the alleyway three steps short of the water "
+                          "The robot keeps to the alleyway three steps from the water "
                           "cooler."]
     assert "The robot steps out of the crowd into the alleyway at the water cooler." in texts
     shortest = solve(GridMDP(load_map("office")), Objective.SHORTEST)

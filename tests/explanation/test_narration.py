@@ -123,7 +123,7 @@ def test_landmark_narration_names_the_map_regions():
                                         (80, Action.NORTH, SlipKind.STAY),
                                         (80, Action.NORTH, SlipKind.BACK))]
     assert narrate(steps, plan, Preference(Objective.SAFEST, corpus=Corpus.LANDMARK)) == (
-        "The robot moves along the highway nine steps short of the north-east stairwell.",
+        "The robot moves along the highway nine steps from the north-east stairwell.",
         "The robot tried to turn to follow the highway towards the north-east stairwell but "
         "slipped and stayed on the highway.",
         # facing north after the spin, the robot now goes straight on

@@ -177,7 +177,7 @@ def test_when(shortest_plan):
     landmark = answer("When does the robot turn to follow the corridor?", shortest_plan,
                       Preference(corpus=Corpus.LANDMARK))
     assert landmark.text == ("The robot turns to follow the corridor towards the landmark and "
-                             "two steps short of the destination.")
+                             "two steps from the destination.")
     never = answer("When does the robot move west?", shortest_plan, Preference())
     assert never.text == "The robot never moves west on its nominal route."
 
@@ -289,7 +289,7 @@ def test_listed_questions_read_naturally_in_every_corpus():
     assert ("Why does the robot keep to the highway rather than take a different action on "
             "the way to the north-east stairwell?") in landmark
     assert ("Why does the robot keep to the highway rather than take a different action "
-            "three steps short of the north-east stairwell?") in landmark
+            "three steps from the north-east stairwell?") in landmark
     assert ("Why does the robot move to the boardroom rather than take a different action "
             "next to the boardroom?") in landmark
     assert "When does the robot turn to follow the highway?" in landmark

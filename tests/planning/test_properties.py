@@ -29,12 +29,14 @@ from planning import (
     route_statistics,
     solve,
 )
+from planning.grid import CELL_ID_LIKE
 
 # Seeded and bounded: the same examples on every run, well inside the time budget.
 PROPERTY = settings(derandomize=True, max_examples=60, deadline=None)
 
 _TEXT = st.text(st.characters(blacklist_categories=("Cs",)), max_size=16)
 _LABEL = _TEXT.map(str.strip).filter(bool)
+_PLACE = _LABEL.filter(lambda name: not CELL_ID_LIKE.fullmatch(name))  # "12" means cell 12
 _FILLING = st.sampled_from([CellKind.CORRIDOR, CellKind.CORRIDOR, CellKind.CROWDED,
                             CellKind.OBSTACLE, CellKind.LANDMARK])
 
@@ -51,7 +53,7 @@ def grid_maps(draw, max_side=7):
     free = [cell for cell, kind in enumerate(kinds) if kind is not CellKind.OBSTACLE]
     regions = draw(st.dictionaries(_LABEL, st.lists(st.sampled_from(free), unique=True),
                                    max_size=3))
-    places = draw(st.lists(_LABEL, max_size=min(4, len(free)), unique=True))
+    places = draw(st.lists(_PLACE, max_size=min(4, len(free)), unique=True))
     cells = draw(st.permutations(free))
     return GridMap(np.array(kinds, dtype=np.uint8).reshape(rows, cols), draw(_TEXT),
                    draw(_TEXT), regions, dict(zip(cells, places, strict=False)))
