@@ -12,6 +12,7 @@ Cell ids are row-major from the top-left, starting at 0: cell ``row * num_cols +
 from __future__ import annotations
 
 import enum
+import re
 from collections.abc import Mapping
 from dataclasses import dataclass, field
 from types import MappingProxyType
@@ -20,7 +21,11 @@ import numpy as np
 
 from planning.errors import MapError
 
-__all__ = ["CellKind", "GridMap"]
+__all__ = ["CELL_ID_LIKE", "CellKind", "GridMap"]
+
+#: Place names that read as a cell id ("12", "grid 12", "the cell 7"): a user writing one
+#: means the cell with that id, so a place may not be called so.
+CELL_ID_LIKE = re.compile(r"(?:the\s+)?(?:(?:grid|cell|state)\s*)?#?\s*[0-9]+", re.IGNORECASE)
 
 
 class CellKind(enum.IntEnum):
@@ -120,6 +125,11 @@ class GridMap:
         names = {int(cell): str(place) for cell, place in self.names.items()}
         if len(names) != len(cells):
             raise MapError("names: a cell is named twice", self.source)
+        for cell, place in names.items():
+            if CELL_ID_LIKE.fullmatch(place.strip()):
+                raise MapError(f"names: cell {cell} is called {place.strip()!r}, which reads "
+                               "as a cell id; give the place a name with a word in it",
+                               self.source)
         object.__setattr__(self, "names", MappingProxyType(names))
 
     def _free_cells(self, cells: object, what: str) -> tuple[int, ...]:

@@ -37,7 +37,7 @@ from pathlib import Path
 import numpy as np
 
 from planning.errors import MapError, shortened
-from planning.grid import CellKind, GridMap
+from planning.grid import CELL_ID_LIKE, CellKind, GridMap
 from planning.map_text import Locator
 
 __all__ = ["format_map", "parse_map"]
@@ -322,6 +322,9 @@ def _parse_names(table: dict, kinds: np.ndarray, locator: Locator) -> dict:
             raise locator.error(f"names '{key}': {problem}", locator.key_offset(key, "names"))
         if not isinstance(place, str) or not place.strip():
             problem = f"the name of cell {key} must be a non-empty string, got {_describe(place)}"
+        elif CELL_ID_LIKE.fullmatch(place.strip()):
+            problem = (f"the name of cell {key}, {shortened(place.strip())!r}, reads as a cell "
+                       "id; give the place a name with a word in it")
         elif place.strip() in cells_by_place:
             problem = (f"'{place.strip()}' already names cell {cells_by_place[place.strip()]}; "
                        "each place name must be unique")
