@@ -84,7 +84,8 @@ def parse_map(text: str, source: str = "<string>") -> GridMap:
             hint = difflib.get_close_matches(key, _KNOWN_KEYS, n=1)
             suggestion = (f"did you mean '{hint[0]}'?" if hint
                           else f"the keys are {', '.join(_KNOWN_KEYS)}")
-            raise locator.error(f"unknown key '{key}'; {suggestion}", locator.key_offset(key))
+            raise locator.error(f"unknown key '{shortened(key)}'; {suggestion}",
+                                locator.key_offset(key))
     for key, expected in (("name", str), ("description", str), ("layout", str),
                           ("regions", dict), ("names", dict)):
         if key in document and not isinstance(document[key], expected):
@@ -289,7 +290,7 @@ def _parse_regions(table: dict, kinds: np.ndarray, locator: Locator) -> dict:
             raise locator.error("a region needs a name, got an empty one",
                                 locator.key_offset(name, "regions"))
         if not isinstance(cells, list):
-            raise locator.error(f"region '{name}' must be an array of cell ids such as "
+            raise locator.error(f"region '{shortened(name)}' must be an array of cell ids such as "
                                 f"[0, 1, 2], got {_describe(cells)}",
                                 locator.value_offset(locator.key_offset(name, "regions")))
         if _are_distinct_free_cells(cells, kinds):
@@ -301,7 +302,7 @@ def _parse_regions(table: dict, kinds: np.ndarray, locator: Locator) -> dict:
                 f"cell {cell} is listed twice" if cell in seen else None)
             if problem:
                 value = locator.value_offset(locator.key_offset(name, "regions"))
-                raise locator.error(f"region '{name}': {problem}",
+                raise locator.error(f"region '{shortened(name)}': {problem}",
                                     locator.item_offset(value, index))
             seen.add(cell)
         regions[name] = tuple(cells)

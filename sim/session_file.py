@@ -192,7 +192,11 @@ def _object(check: _Checker, pairs: list[tuple[str, object]]) -> dict:
 def _load_map(name: str, path: Path, check: _Checker) -> GridMap:
     beside = path.parent / name
     try:
-        return load_map(beside if beside.is_file() else name)
+        found = beside.is_file()
+    except OSError:  # e.g. a name longer than the system allows: load_map says so
+        found = False
+    try:
+        return load_map(beside if found else name)
     except NavexplainError as error:
         raise check.fail("map", str(error)) from None
 
