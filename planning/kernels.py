@@ -147,7 +147,7 @@ def _backed_move(weights, stay_probability, entry_cost, values, cell, move, unit
 
 
 @numba.njit(**_JIT)
-def _lagged_terms(neighbours, after, cell):  # pragma: no cover - compiled
+def _lagged_terms(neighbours, after, cell, by_value=True):  # pragma: no cover - compiled
     """Per direction: the value part and the self-coupling (0 or 1) of ``U(n_m)``.
 
     A blocked direction is the cell itself: ``U(n) = U(s)``. A neighbour later in the
@@ -155,15 +155,17 @@ def _lagged_terms(neighbours, after, cell):  # pragma: no cover - compiled
     ``U(s) + (U(n) - U(s))`` with the difference lagged (from before this update), so
     a sweep stops feeding back the stale level of values upstream (see
     ``optimal_sweeps``). Any other neighbour enters with its current value.
+    ``by_value=False`` lags every later neighbour (a fixed policy, where a smaller value
+    upstream cannot make the minimum jump).
     """
     here = after[cell]
     t0, t1, t2, t3 = (neighbours[cell, 0], neighbours[cell, 1], neighbours[cell, 2],
                       neighbours[cell, 3])
     u0, u1, u2, u3 = after[t0], after[t1], after[t2], after[t3]
-    c0 = 1.0 if t0 == cell or (t0 > cell and u0 > here) else 0.0
-    c1 = 1.0 if t1 == cell or (t1 > cell and u1 > here) else 0.0
-    c2 = 1.0 if t2 == cell or (t2 > cell and u2 > here) else 0.0
-    c3 = 1.0 if t3 == cell or (t3 > cell and u3 > here) else 0.0
+    c0 = 1.0 if t0 == cell or (t0 > cell and (u0 > here or not by_value)) else 0.0
+    c1 = 1.0 if t1 == cell or (t1 > cell and (u1 > here or not by_value)) else 0.0
+    c2 = 1.0 if t2 == cell or (t2 > cell and (u2 > here or not by_value)) else 0.0
+    c3 = 1.0 if t3 == cell or (t3 > cell and (u3 > here or not by_value)) else 0.0
     return (u0 - c0 * here, u1 - c1 * here, u2 - c2 * here, u3 - c3 * here, c0, c1, c2, c3)
 
 
@@ -393,23 +395,33 @@ def _reverse_search(counts, sources, queue, head, tail, marked):  # pragma: no c
 
 
 @numba.njit(**_JIT)
-def policy_sweeps(neighbours, weights, stay_probability, entry_cost, order, values, policy,
+def policy_sweeps(neighbours, weights, stay_probability, entry_cost, order, after, policy,
                   tolerance, max_sweeps):  # pragma: no cover - compiled
-    """Gauss-Seidel sweeps of ``x(s) = sum_s' P(s'|s, pi(s)) (c(s') + x(s'))`` over ``order``.
+    """Gauss-Seidel sweeps of ``x(s) = sum_s' P(s'|s, pi(s)) (c(s') + x(s'))``, on ``U = x + c``.
 
-    Forward sweeps through ``order``; stops when a sweep's largest change is below
-    ``tolerance``; returns the sweep count. ``values`` must be 0 at the destination.
+    Cells numbered in sweep order, forward sweeps, later neighbours by their lagged
+    difference, as in ``optimal_sweeps`` (3x fewer sweeps than plain Gauss-Seidel);
+    stops when a sweep's largest change is below ``tolerance``; returns the sweep count.
+    ``after`` at the destination must be its entry cost (``x(D) = 0``).
     """
-    count = order.shape[0]
     for sweep in range(max_sweeps):
         change = 0.0
-        for position in range(count):
+        for position in range(order.shape[0]):
             cell = order[position]
-            around = _neighbourhood(neighbours, entry_cost, values, cell)
-            value = _solved_move(weights, stay_probability, entry_cost, cell, policy[cell],
-                                 0.0, around)
-            change = max(change, abs(value - values[cell]))
-            values[cell] = value
+            move = policy[cell]
+            cost = entry_cost[cell]
+            v0, v1, v2, v3, c0, c1, c2, c3 = _lagged_terms(neighbours, after, cell, False)
+            w0, w1, w2, w3 = (weights[move, 0], weights[move, 1], weights[move, 2],
+                              weights[move, 3])
+            coupling = stay_probability + w0 * c0 + w1 * c1 + w2 * c2 + w3 * c3
+            if coupling < 1.0 - 1e-12:
+                value = (cost + w0 * v0 + w1 * v1 + w2 * v2 + w3 * v3) / (1.0 - coupling)
+            else:
+                around = _neighbourhood(neighbours, entry_cost, after, cell, True)
+                value = cost + _solved_move(weights, stay_probability, entry_cost, cell, move,
+                                            0.0, around)
+            change = max(change, abs(value - after[cell]))
+            after[cell] = value
         if change < tolerance:
             return sweep + 1
     return max_sweeps

@@ -41,8 +41,8 @@ __all__ = [
 #: never import Numba, so they start fast.
 KERNEL_MIN_CELLS = 1024
 _DENSE_LIMIT = 1200  # states up to which a dense direct solve is the fastest exact method
-_RESIDUAL_TOLERANCE = 1e-12
-_MAX_SWEEPS = 1_000_000
+_RESIDUAL_TOLERANCE = 1e-10
+_MAX_SWEEPS = 100_000
 #: Reach probability on the kernel path drops masses below this; the dropped total is
 #: bounded and is at most ``steps * num_cells * _NEGLIGIBLE_MASS`` (far below 1e-15).
 _NEGLIGIBLE_MASS = 1e-30
@@ -164,7 +164,7 @@ def policy_values(mdp: GridMDP, policy: np.ndarray, entry_cost: np.ndarray,
 
     Returns:
         ``(num_cells,)`` float array; ``inf`` where the policy is not proper. On the
-        kernel path every entry is within ``1e-12 * max(1, max x) * E[steps]`` of exact.
+        kernel path every entry is within ``1e-10 * max(1, max x) * E[steps]`` of exact.
     """
     entry_cost = np.asarray(entry_cost, dtype=np.float64)
     if use_kernel(mdp, kernel):
@@ -212,18 +212,34 @@ def _kernel_policy_values(mdp: GridMDP, policy: np.ndarray,
     depth = np.empty(mdp.num_cells, dtype=np.int64)
     order = np.empty(mdp.num_cells, dtype=np.int64)
     count = kernels.policy_order(mdp.neighbours, acting, mdp.destination, depth, order)
-    order = order[1:count]  # without the destination, whose value stays 0
-    values = np.zeros(mdp.num_cells)
-    arguments = (mdp.neighbours, tables.weights, tables.stay_probability, entry_cost, order,
-                 values, acting)
+    # Renumber the proper cells in sweep order (the destination first), as the solver
+    # does; a zero-probability direction towards a cell outside counts as blocked.
+    order = order[:count]
+    position = np.full(mdp.num_cells, -1, dtype=np.int64)
+    position[order] = np.arange(count)
+    neighbours = position[mdp.neighbours[order]]
+    neighbours = np.where(neighbours >= 0, neighbours, np.arange(count)[:, None])
+    cost = entry_cost[order]
+    moves = acting[order]
+    sweep = np.arange(1, count)
+    swept = np.zeros(count)
     sweep_tolerance = _RESIDUAL_TOLERANCE
     while True:
-        kernels.policy_sweeps(*arguments, sweep_tolerance, _MAX_SWEEPS)
-        bound = _RESIDUAL_TOLERANCE * max(1.0, float(values.max(initial=0.0)))
-        if kernels.policy_residual(*arguments) <= bound:
+        after = swept + cost
+        kernels.policy_sweeps(neighbours, tables.weights, tables.stay_probability, cost, sweep,
+                              after, moves, sweep_tolerance, _MAX_SWEEPS)
+        swept = after - cost
+        swept[0] = 0.0
+        residual = kernels.policy_residual(neighbours, tables.weights,
+                                           tables.stay_probability, cost, sweep, swept, moves)
+        scale = max(1.0, float(swept.max(initial=0.0)))
+        # The bound scales with the values, as round-off does; below 1e-15 of them a
+        # sweep's change is round-off, and the values are as exact as doubles allow.
+        if residual <= _RESIDUAL_TOLERANCE * scale or sweep_tolerance < 1e-15 * scale:
             break
-        sweep_tolerance /= 4
-    values[~proper] = np.inf
+        sweep_tolerance = min(sweep_tolerance, _RESIDUAL_TOLERANCE * scale) / 4
+    values = np.full(mdp.num_cells, np.inf)
+    values[order] = swept
     return values
 
 
