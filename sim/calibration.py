@@ -35,6 +35,7 @@ from sim.scene import action_heading, cell_center
 
 __all__ = [
     "ARENA",
+    "MAX_TRIALS",
     "SIGNIFICANCE",
     "CalibrationError",
     "CalibrationResult",
@@ -62,6 +63,11 @@ S . . . .
 ''', source="<calibration arena>")
 
 _ITERATIONS, _EPSILON, _TINY = 500, 1e-15, 1e-300
+
+
+#: Most trials a calibration runs: some twenty minutes of physics (a trial takes about 10 ms
+#: of CPU); a larger count is surely a typing slip.
+MAX_TRIALS = 100_000
 
 
 class CalibrationError(NavexplainError):
@@ -211,17 +217,23 @@ def calibrate(trials: int, seed: int, transition_model: TransitionModel | None =
     """Run ``trials`` single-step physics trials and test them against the transition model.
 
     Args:
-        trials: how many trials (at least 1).
+        trials: how many trials (1 to ``MAX_TRIALS``).
         seed: the seed of the NumPy generator behind every random choice.
         transition_model: the model to test (default: 0.8 and an even split).
         grid_map: where to run (default: ``ARENA``); trials use its open cells.
         time_step: the physics tick, in seconds.
 
     Raises:
-        CalibrationError: when ``trials < 1`` or the map has no open cell.
+        CalibrationError: when ``trials`` is not from 1 to ``MAX_TRIALS``, ``seed`` is
+            negative, or the map has no open cell.
     """
     if trials < 1:
         raise CalibrationError(f"--trials must be at least 1, got {trials}")
+    if trials > MAX_TRIALS:
+        raise CalibrationError(f"--trials must be at most {MAX_TRIALS:,} (some twenty minutes "
+                               f"of physics), got {trials}")
+    if seed < 0:
+        raise CalibrationError(f"--seed must be a non-negative integer, got {seed}")
     grid_map = ARENA if grid_map is None else grid_map
     mdp = GridMDP(grid_map, transition_model)
     cells = open_cells(mdp)

@@ -134,6 +134,10 @@ PREFERENCE_CASES = [
          ("this map has 2 landmarks; say which",), {"m.toml": _layout("S L . L D")}),
     Case("execute-negative-seed", ("execute", "paper", "--seed", "-1", "--no-gif"),
          ("--seed: expected a non-negative integer, got -1",)),
+    Case("calibrate-negative-seed", ("calibrate", "--seed", "-5"),
+         ("--seed must be a non-negative integer, got -5",)),
+    Case("calibrate-endless", ("calibrate", "--trials", "9" * 23),
+         ("--trials must be at most 100,000",)),
 ]
 
 QUESTION_CASES = [
