@@ -59,8 +59,8 @@ def load_map(map_or_path: str | Path) -> GridMap:
     Raises:
         UnknownMapError: when it is neither an existing file nor a bundled map's name; the
             message suggests the closest bundled names.
-        MapError: when the path is a folder, the file cannot be read, is not UTF-8 text, or
-            is malformed (naming the file, line and column).
+        MapError: when the path is a folder, a device or a pipe, the file cannot be read,
+            is not UTF-8 text, or is malformed (naming the file, line and column).
     """
     path = Path(map_or_path)
     try:
@@ -84,6 +84,9 @@ def load_map(map_or_path: str | Path) -> GridMap:
     if path.is_dir():
         raise MapError("is a folder, not a map file; give a .toml map file or a bundled "
                        "map's name", str(path))
+    if not path.is_file():  # a pipe would block the read for ever
+        raise MapError("is not a regular file (a device or a pipe); give a .toml map file or "
+                       "a bundled map's name", str(path))
     try:
         size = path.stat().st_size
         if size > MAX_MAP_BYTES:

@@ -142,6 +142,9 @@ def load_session_file(path: str | Path) -> SessionFile:
     source, path = str(path), Path(path)
     check = _Checker(source)
     try:
+        if path.exists() and not path.is_file() and not path.is_dir():  # a pipe would block
+            raise check.fail("", "not a regular file (a device or a pipe); a session file is "
+                                 "a JSON file")
         document = json.loads(path.read_bytes().decode("utf-8-sig"),
                               object_pairs_hook=functools.partial(_object, check))
     except OSError as error:

@@ -324,6 +324,18 @@ def test_a_huge_map_file_is_refused_before_reading(tmp_path):
                              "to 64 MB\n")
 
 
+@pytest.mark.parametrize("command", ["plan", "run"])
+def test_a_pipe_is_refused_not_read_for_ever(tmp_path, command):
+    pipe = tmp_path / "pipe"
+    os.mkfifo(pipe)
+    result = subprocess.run([sys.executable, "-m", "sim", command, str(pipe)],
+                            capture_output=True, text=True, timeout=60)
+    assert result.returncode == 2
+    assert result.stderr.startswith(f"navexplain: error: {pipe}: ")
+    assert "not a regular file (a device or a pipe)" in result.stderr
+    assert result.stderr.count("\n") == 1
+
+
 def test_an_unreadable_map_file_is_one_line():
     result = subprocess.run([sys.executable, "-m", "sim", "plan", "/proc/self/mem"],
                             capture_output=True, text=True, timeout=60)
