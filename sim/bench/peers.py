@@ -27,6 +27,7 @@ import os
 import resource
 import tempfile
 import time
+import warnings
 from collections.abc import Iterator
 
 import numpy as np
@@ -157,8 +158,10 @@ def _mdptoolbox(plan: Plan, model: _Model) -> tuple[float, float, np.ndarray, fl
         transitions.append(matrix.tocsr())
     rewards = -model.costs.copy()
     rewards[model.destination] = 0.0
-    # It prints a warning about discount 1 on stdout: keep the table clean.
-    with contextlib.redirect_stdout(io.StringIO()):
+    # It prints a warning about discount 1 on stdout and warns that its own input check
+    # is inefficient: keep the table clean.
+    with contextlib.redirect_stdout(io.StringIO()), warnings.catch_warnings():
+        warnings.simplefilter("ignore", scipy.sparse.SparseEfficiencyWarning)
         solver = mdptoolbox.mdp.ValueIteration(transitions, rewards, 1.0,
                                                epsilon=_PEER_PRECISION, max_iter=10**7)
         built = time.perf_counter()
