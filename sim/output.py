@@ -55,8 +55,10 @@ def run_output_folder(folder: str | Path, force: bool = False) -> Iterator[Path]
     """A run's folder, all or nothing: a run that fails or is interrupted leaves no file.
 
     The folder is checked and created as ``prepare_output_folder`` does. When the block
-    raises (an error, Ctrl-C), the run's files it wrote are removed (files that were there
-    before and not rewritten stay), then the folders it created, if empty.
+    raises (an error, Ctrl-C) after writing any of the run's files, every run file in the
+    folder is removed, so it never holds a mix of two runs (with ``--force`` an earlier
+    run's files go too: they were to be overwritten); the user's other files stay. Then
+    the folders it created are removed, if empty.
 
     Raises:
         OutputError: when the folder cannot be used (see ``prepare_output_folder``).
@@ -71,8 +73,8 @@ def run_output_folder(folder: str | Path, force: bool = False) -> Iterator[Path]
     try:
         yield path
     except BaseException:
-        for name in RUN_FILES:
-            if _stamp(path / name) != before[name]:  # written (renamed into place) by this run
+        if any(_stamp(path / name) != before[name] for name in RUN_FILES):
+            for name in RUN_FILES:  # an earlier run's too (--force): never a mix of two runs
                 (path / name).unlink(missing_ok=True)
         raise
     finally:

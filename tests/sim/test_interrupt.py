@@ -4,7 +4,9 @@ Real subprocesses (``python -m sim``) interrupted at three moments: during the p
 (after the first step's progress line), during the rendering of the GIF (after the last
 step's line, while frames are rendered and encoded), and during the demo's execution
 (once its transcript is written). A run is all or nothing: the folder it created is
-removed with whatever it had written; no ``run.gif`` or ``*.tmp`` remains.
+removed with whatever it had written; no ``run.gif`` or ``*.tmp`` remains; a user's own
+files stay, and a folder never holds a mix of two runs' files
+(``sim.output.run_output_folder``, also tested directly).
 """
 
 from __future__ import annotations
@@ -14,6 +16,8 @@ import subprocess
 import sys
 import time
 from pathlib import Path
+
+import pytest
 
 ROOT = Path(__file__).resolve().parents[2]
 INTERRUPTED = "navexplain: interrupted; nothing half-written was left behind\n"
@@ -74,3 +78,43 @@ def test_sigint_during_the_demo_execution_removes_its_transcript_too(tmp_path):
     assert rest.endswith(INTERRUPTED)
     assert "Traceback" not in rest
     assert _left_in(out) == []
+
+
+def test_sigint_in_a_forced_folder_before_any_write_changes_nothing(tmp_path):
+    out = tmp_path / "mine"
+    out.mkdir()
+    (out / "notes.txt").write_text("my notes\n", encoding="utf-8")
+    (out / "run.gif").write_bytes(b"an earlier run's GIF")
+    (out / "trace.json").write_text("{}\n", encoding="utf-8")
+    process = _start("execute", "paper", "--out", str(out), "--force")
+    for line in process.stderr:
+        if "(arrived at the destination)" in line:
+            break
+    time.sleep(0.3)
+    code, rest = _interrupt(process)
+    assert code == 1
+    assert rest == INTERRUPTED
+    # Nothing new was written yet (the GIF was still being rendered): all stays as it was.
+    assert _left_in(out) == ["notes.txt", "run.gif", "trace.json"]
+    assert (out / "notes.txt").read_text(encoding="utf-8") == "my notes\n"
+    assert (out / "run.gif").read_bytes() == b"an earlier run's GIF"
+
+
+def test_a_run_interrupted_after_writing_leaves_no_mix_of_two_runs(tmp_path):
+    from sim.output import atomic_write_text, run_output_folder
+
+    (tmp_path / "notes.txt").write_text("my notes\n", encoding="utf-8")
+    (tmp_path / "run.gif").write_bytes(b"an earlier run's GIF")
+    with pytest.raises(KeyboardInterrupt), run_output_folder(tmp_path, force=True) as folder:
+        atomic_write_text(folder / "trace.json", "{}\n")  # the new run's first file
+        raise KeyboardInterrupt
+    assert _left_in(tmp_path) == ["notes.txt"]
+
+
+def test_a_run_that_fails_removes_the_folders_it_created(tmp_path):
+    from sim.output import atomic_write_text, run_output_folder
+
+    with pytest.raises(RuntimeError), run_output_folder(tmp_path / "a" / "b") as folder:
+        atomic_write_text(folder / "transcript.json", "{}\n")
+        raise RuntimeError("a bug")
+    assert _left_in(tmp_path) == []
