@@ -73,6 +73,8 @@ def output_folder(args: argparse.Namespace, command: str) -> Iterator[Path]:
 def read_replies(stream: TextIO, echo: TextIO | None) -> Iterator[str]:
     """Replies from ``stream``: ``input()`` at a terminal, else one line at a time.
 
+    Bytes that are not UTF-8 read as U+FFFD (the dialogue then says it did not understand).
+
     Args:
         stream: standard input.
         echo: where to echo each reply read from a pipe (so the output reads as a
@@ -82,6 +84,8 @@ def read_replies(stream: TextIO, echo: TextIO | None) -> Iterator[str]:
         EndOfInput: at the end of the input.
     """
     interactive = stream.isatty()
+    if hasattr(stream, "reconfigure"):  # bytes that are not UTF-8 become U+FFFD, not a crash
+        stream.reconfigure(errors="replace")
     while True:
         if interactive:
             try:

@@ -324,6 +324,18 @@ def test_a_huge_map_file_is_refused_before_reading(tmp_path):
                              "to 64 MB\n")
 
 
+def test_chat_input_that_is_not_utf8_is_not_understood_rather_than_a_crash(tmp_path):
+    result = subprocess.run([sys.executable, "-m", "sim", "chat", "paper", "--out",
+                             str(tmp_path / "run")], input=b"\xff\xfe safest\n",
+                            capture_output=True, timeout=60,
+                            env={**os.environ, "PYTHONIOENCODING": "utf-8:strict"})
+    assert result.returncode == 1
+    assert result.stderr.decode() == ("navexplain: end of input before the plan was final; "
+                                      "nothing was finalized, executed or written\n")
+    assert "Sorry, I did not understand '\ufffd\ufffd safest'" in result.stdout.decode()
+    assert not (tmp_path / "run").exists()
+
+
 @pytest.mark.parametrize("command", ["plan", "run"])
 def test_a_pipe_is_refused_not_read_for_ever(tmp_path, command):
     pipe = tmp_path / "pipe"
