@@ -231,10 +231,12 @@ class Renderer:
             camera.width, camera.height, camera.view_matrix, camera.projection_matrix,
             renderer=p.ER_TINY_RENDERER, shadow=0, flags=flags, physicsClientId=self.scene.client,
             **_LIGHT)
-        rgba = np.reshape(rgba, (camera.height, camera.width, 4))
+        # A PyBullet built without NumPy (e.g. from source) returns a tuple of ints: make
+        # the dtype explicit so both kinds of build give the same uint8 image.
+        rgba = np.asarray(rgba, dtype=np.uint8).reshape(camera.height, camera.width, 4)
         if not segmentation:
             return rgba, None
-        return rgba, np.reshape(mask, (camera.height, camera.width)).astype(np.int32)
+        return rgba, np.asarray(mask, dtype=np.int32).reshape(camera.height, camera.width)
 
     def _render_image(self) -> Image.Image:
         """The map view as a Pillow RGBA image sharing the rendered buffer."""
