@@ -160,6 +160,12 @@ def load_session_file(path: str | Path) -> SessionFile:
     except RecursionError:
         raise check.fail("", "lists or objects nested too deeply for a session file (it "
                              "needs at most three levels)") from None
+    try:  # "\ud800" is valid JSON but no text: it could be neither printed nor saved
+        json.dumps(document, ensure_ascii=False).encode("utf-8")
+    except UnicodeEncodeError as error:
+        raise check.fail("", f"a string holds an unpaired surrogate escape "
+                             f"({error.object[error.start]!r}); write the character itself"
+                         ) from None
     check.expect("", document, dict, "a JSON object with 'map' and 'steps'")
     check.known_keys("", document, _TOP_KEYS)
     for key in ("map", "steps"):

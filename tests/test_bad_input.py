@@ -209,6 +209,9 @@ SESSION_CASES = [
     Case("session-nested-too-deep", ("run", "s.json"), ("s.json: lists or objects nested too "
                                                         "deeply",),
          {"s.json": "[" * 100000 + "]" * 100000}),
+    Case("session-lone-surrogate", ("run", "s.json"), ("s.json: a string holds an unpaired "
+                                                       "surrogate escape ('\\ud800')",),
+         _session('"map": "paper", "steps": [{"ask": "\\ud800 why"}, {"finish": true}]')),
     Case("session-missing", ("run", "nothing.json"), ("nothing.json: cannot read the file: No "
                                                       "such file or directory",)),
 ]

@@ -136,7 +136,8 @@ def _load_and_play_or_navexplain_error(data: bytes, scratch: Path) -> None:
     path.write_bytes(data)
     try:
         session_file = load_session_file(path)
-        play(session_file, io.StringIO())
+        play(session_file, io.TextIOWrapper(io.BytesIO(), encoding="utf-8"))  # strict, as a
+        # UTF-8 terminal is
         event("session played")
     except NavexplainError as error:
         event(f"session error: {str(error).removeprefix(str(path) + ': ').split(':')[0][:30]}")
