@@ -136,8 +136,8 @@ def _load_and_play_or_navexplain_error(data: bytes, scratch: Path) -> None:
     path.write_bytes(data)
     try:
         session_file = load_session_file(path)
-        play(session_file, io.TextIOWrapper(io.BytesIO(), encoding="utf-8"))  # strict, as a
-        # UTF-8 terminal is
+        terminal = io.TextIOWrapper(io.BytesIO(), encoding="utf-8")  # strict, as a terminal
+        play(session_file, terminal)
         event("session played")
     except NavexplainError as error:
         event(f"session error: {str(error).removeprefix(str(path) + ': ').split(':')[0][:30]}")
