@@ -233,6 +233,29 @@ def optimal_sweeps(neighbours, weights, stay_probability, entry_cost, order, aft
 
 
 @numba.njit(**_JIT)
+def plain_sweeps(neighbours, weights, stay_probability, entry_cost, order, after, tolerance,
+                 max_sweeps):  # pragma: no cover - compiled
+    """Plain Gauss-Seidel sweeps (only the true self-loop solved), the finishing method.
+
+    Where several moves tie (open floors), the lagged sweeps of ``optimal_sweeps`` can
+    settle into a cycle a little off the fixed point, because which neighbours count as
+    upstream switches with the values. Plain sweeps have no such switch: from close to
+    the fixed point they converge steadily. Same contract as ``optimal_sweeps``.
+    """
+    for sweep in range(max_sweeps):
+        change = 0.0
+        for position in range(order.shape[0]):
+            cell = order[position]
+            best = _plain_update(neighbours, weights, stay_probability, entry_cost, after,
+                                 cell)
+            change = max(change, abs(best - after[cell]))
+            after[cell] = best
+        if change < tolerance:
+            return sweep + 1
+    return max_sweeps
+
+
+@numba.njit(**_JIT)
 def equal_split_sweeps(neighbours, weights, success_probability, side_probability,
                        stay_probability, entry_cost, order, after, tolerance,
                        max_sweeps):  # pragma: no cover - compiled

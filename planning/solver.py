@@ -39,7 +39,7 @@ import numpy as np
 
 from planning.errors import PolicyError, UnreachableDestinationError
 from planning.mdp import Action, GridMDP, Objective, SlipKind
-from planning.statistics import policy_values, slip_tables, use_kernel
+from planning.statistics import converge, policy_values, slip_tables, use_kernel
 
 __all__ = ["RESIDUAL_TOLERANCE", "TIE_TOLERANCE", "Plan", "evaluate_policy", "solve"]
 
@@ -47,7 +47,6 @@ __all__ = ["RESIDUAL_TOLERANCE", "TIE_TOLERANCE", "Plan", "evaluate_policy", "so
 TIE_TOLERANCE = 1e-9
 #: Default bound on the Bellman residual (absolute): values within relative 1e-10.
 RESIDUAL_TOLERANCE = 1e-10
-_MAX_SWEEPS = 1_000_000
 _NO_ACTION = -1
 
 
@@ -239,23 +238,29 @@ def _kernel_iteration(mdp: GridMDP, weight: float,
     equal_split = (model.left_weight == model.right_weight == model.back_weight
                    and model.success_probability > side)
     q_swept = np.empty((count, 4))
-    sweep_tolerance = tolerance / 2
-    while True:
-        after = swept + cost
+    after = swept + cost
+
+    def sweeps(change_tolerance: float, max_sweeps: int) -> None:
         if equal_split:
             kernels.equal_split_sweeps(neighbours, tables.weights, model.success_probability,
                                        side, tables.stay_probability, cost, sweep, after,
-                                       sweep_tolerance, _MAX_SWEEPS)
+                                       change_tolerance, max_sweeps)
         else:
             kernels.optimal_sweeps(neighbours, tables.weights, tables.stay_probability,
-                                   cost, sweep, after, sweep_tolerance, _MAX_SWEEPS)
-        swept = after - cost
-        residual = kernels.bellman_residual(neighbours, tables.weights,
-                                            tables.stay_probability, cost, sweep, swept,
-                                            q_swept)
-        if residual <= tolerance:
-            break
-        sweep_tolerance /= 4
+                                   cost, sweep, after, change_tolerance, max_sweeps)
+
+    def bellman_residual() -> float:
+        return kernels.bellman_residual(neighbours, tables.weights, tables.stay_probability,
+                                        cost, sweep, after - cost, q_swept)
+
+    residual = converge(sweeps, bellman_residual, tolerance, patience=1)
+    if residual > tolerance:  # the lagged sweeps cycle near ties: finish with plain ones
+        residual = converge(
+            lambda change_tolerance, max_sweeps: kernels.plain_sweeps(
+                neighbours, tables.weights, tables.stay_probability, cost, sweep, after,
+                change_tolerance, max_sweeps),
+            bellman_residual, tolerance, patience=16)
+    swept = after - cost
     values = np.full(mdp.num_cells, np.inf)
     values[order] = swept
     q_values = np.full((mdp.num_cells, 4), np.inf)

@@ -26,9 +26,11 @@ from planning.mdp import MOVES, Action, GridMDP, SlipKind, TransitionModel
 
 __all__ = [
     "KERNEL_MIN_CELLS",
+    "SWEEPS_PER_CHECK",
     "RouteStatistics",
     "RouteStep",
     "SlipTables",
+    "converge",
     "nominal_route",
     "policy_values",
     "reach_probability",
@@ -42,7 +44,10 @@ __all__ = [
 KERNEL_MIN_CELLS = 1024
 _DENSE_LIMIT = 1200  # states up to which a dense direct solve is the fastest exact method
 _RESIDUAL_TOLERANCE = 1e-10
-_MAX_SWEEPS = 100_000
+#: Compiled sweeps between two residual checks. A sweep's largest change can hover at
+#: round-off above a tight tolerance long after the residual is met (seen on open maps
+#: from 300x300), so the iteration never sweeps blind for long.
+SWEEPS_PER_CHECK = 64
 #: Reach probability on the kernel path drops masses below this; the dropped total is
 #: bounded and is at most ``steps * num_cells * _NEGLIGIBLE_MASS`` (far below 1e-15).
 _NEGLIGIBLE_MASS = 1e-30
@@ -222,25 +227,52 @@ def _kernel_policy_values(mdp: GridMDP, policy: np.ndarray,
     cost = entry_cost[order]
     moves = acting[order]
     sweep = np.arange(1, count)
-    swept = np.zeros(count)
-    sweep_tolerance = _RESIDUAL_TOLERANCE
-    while True:
-        after = swept + cost
+    after = cost.copy()  # x = 0 to start: after = x + cost
+
+    def sweeps(change_tolerance: float, max_sweeps: int) -> None:
         kernels.policy_sweeps(neighbours, tables.weights, tables.stay_probability, cost, sweep,
-                              after, moves, sweep_tolerance, _MAX_SWEEPS)
+                              after, moves, change_tolerance, max_sweeps)
+
+    def relative_residual() -> float:
+        # Relative to the values, as round-off is: entry costs may all be 0 or all be 1.
         swept = after - cost
-        swept[0] = 0.0
         residual = kernels.policy_residual(neighbours, tables.weights,
                                            tables.stay_probability, cost, sweep, swept, moves)
-        scale = max(1.0, float(swept.max(initial=0.0)))
-        # The bound scales with the values, as round-off does; below 1e-15 of them a
-        # sweep's change is round-off, and the values are as exact as doubles allow.
-        if residual <= _RESIDUAL_TOLERANCE * scale or sweep_tolerance < 1e-15 * scale:
-            break
-        sweep_tolerance = min(sweep_tolerance, _RESIDUAL_TOLERANCE * scale) / 4
+        return residual / max(1.0, float(swept.max(initial=0.0)))
+
+    converge(sweeps, relative_residual, _RESIDUAL_TOLERANCE)
     values = np.full(mdp.num_cells, np.inf)
-    values[order] = swept
+    values[order] = after - cost
+    values[order[0]] = 0.0  # the destination
     return values
+
+
+def converge(sweeps, residual, tolerance: float, patience: int = 8) -> float:
+    """Sweep until ``residual()`` is at most ``tolerance``, checking every few sweeps.
+
+    Args:
+        sweeps: ``sweeps(change_tolerance, max_sweeps)`` runs Gauss-Seidel sweeps in place
+            until a sweep changes no value by ``change_tolerance`` or more, or
+            ``max_sweeps`` have run.
+        residual: the current Bellman residual (the certificate of the stopping rule).
+        tolerance: the residual to reach.
+        patience: give up when the residual has not halved in this many checks.
+
+    Returns:
+        The last residual. It exceeds ``tolerance`` only when the iteration stalled (at
+        round-off, or in a cycle): callers then finish another way or report the
+        residual reached in their error bound.
+    """
+    change_tolerance, best, stalled = tolerance / 2, np.inf, 0
+    while True:
+        sweeps(change_tolerance, SWEEPS_PER_CHECK)
+        current = residual()
+        if current <= tolerance:
+            return current
+        best, stalled = (current, 0) if current <= best / 2 else (best, stalled + 1)
+        if stalled >= patience:
+            return current
+        change_tolerance /= 4
 
 
 def route_statistics(mdp: GridMDP, policy: np.ndarray, cell: int | None = None,

@@ -25,6 +25,8 @@ from hypothesis import strategies as st
 
 from planning import (
     Action,
+    CellKind,
+    GridMap,
     GridMDP,
     Objective,
     PolicyError,
@@ -32,6 +34,7 @@ from planning import (
     UnreachableDestinationError,
     evaluate_policy,
     parse_map,
+    route_statistics,
     solve,
 )
 from planning.solver import RESIDUAL_TOLERANCE
@@ -224,3 +227,21 @@ def test_a_policy_that_never_arrives_is_refused(kernel, paper_map):
 def test_malformed_policies_are_refused(paper_mdp, policy, message):
     with pytest.raises(PolicyError, match=message):
         evaluate_policy(paper_mdp, policy, Objective.SHORTEST)
+
+
+def test_an_open_floor_with_many_ties_converges_to_the_residual_bound():
+    # A 300x300 room without obstacles, corner to corner: many moves tie exactly, where
+    # the lagged sweeps cycle a little off the fixed point; plain sweeps must finish the
+    # job (this map once never converged), and the values must satisfy Bellman's equation.
+    kinds = np.zeros((300, 300), dtype=np.uint8)
+    kinds[0, 0], kinds[-1, -1] = CellKind.START, CellKind.DESTINATION
+    mdp = GridMDP(GridMap(kinds))
+    plan = solve(mdp, Objective.SHORTEST, kernel=True)
+    assert plan.error_bound <= 2 * RESIDUAL_TOLERANCE
+    backed = mdp.bellman_backup(plan.values, 0.0).min(axis=1)
+    inside = np.arange(mdp.num_cells) != mdp.destination
+    assert np.abs(backed[inside] - plan.values[inside]).max() <= 1e-9
+    # Policy evaluation's own bound: residual (1e-10 of the values) times E[steps].
+    value = plan.values[mdp.start]
+    assert route_statistics(mdp, plan.policy).expected_steps == pytest.approx(
+        value, abs=1e-10 * value * value)
