@@ -6,8 +6,18 @@ import argparse
 import json
 import sys
 
-__all__ = ["add_json_argument", "add_map_argument", "add_objective_argument",
-           "add_preference_arguments", "print_result"]
+__all__ = [
+    "add_json_argument",
+    "add_map_argument",
+    "add_objective_argument",
+    "add_preference_arguments",
+    "add_seed_argument",
+    "positive_integer",
+    "preference_and_plan",
+    "preset_from_flags",
+    "print_result",
+    "seed",
+]
 
 OBJECTIVES = ("shortest", "safest", "balanced")
 
@@ -44,6 +54,61 @@ def add_preference_arguments(parser: argparse.ArgumentParser, asked: bool = Fals
     parser.add_argument("--corpus", default=None if asked else "concrete",
                         choices=("concrete", "landmark", "egocentric"),
                         help=f"the vocabulary of the sentences ({_default('concrete', asked)})")
+
+
+def seed(text: str) -> int:
+    """A seed: a non-negative integer (argparse reports anything else as a usage error)."""
+    if not text.isdigit() or not text.isascii():
+        raise argparse.ArgumentTypeError(f"expected a non-negative integer, got '{text}'")
+    return int(text)
+
+
+def positive_integer(text: str) -> int:
+    """A count of at least 1 (argparse reports anything else as a usage error)."""
+    if not text.isdigit() or not text.isascii() or int(text) < 1:
+        raise argparse.ArgumentTypeError(f"expected a positive integer, got '{text}'")
+    return int(text)
+
+
+def add_seed_argument(parser: argparse.ArgumentParser, what: str) -> None:
+    """``--seed N`` (default 0): the seed of ``what``; the same seed gives the same run."""
+    parser.add_argument("--seed", type=seed, default=0,
+                        help=f"the seed of {what}; the same seed gives the same run (default: 0)")
+
+
+def preset_from_flags(args: argparse.Namespace, grid_map) -> dict[str, str]:
+    """The preference elements given as flags, each checked against the map.
+
+    Raises:
+        PreferenceError: naming the flag, e.g. ``--locality: unknown region 'x'; ...``.
+    """
+    from explanation.conflicts import ELEMENTS
+    from explanation.errors import PreferenceError
+    from explanation.menus import parse_element
+
+    preset = {}
+    for name in ELEMENTS:
+        value = getattr(args, name)
+        if value is not None:
+            try:
+                preset[name] = parse_element(grid_map, name, value)
+            except PreferenceError as error:
+                raise PreferenceError(f"--{name}: {error}") from None
+    return preset
+
+
+def preference_and_plan(args: argparse.Namespace):
+    """Load ``MAP``, read the preference flags against it, and plan for its objective.
+
+    Returns:
+        ``(preference, plan)``; the plan's ``mdp.grid_map`` is the loaded map.
+    """
+    from explanation import Preference
+    from planning import GridMDP, load_map, solve
+
+    grid_map = load_map(args.map)
+    preference = Preference.parse(grid_map=grid_map, **preset_from_flags(args, grid_map))
+    return preference, solve(GridMDP(grid_map), preference.objective)
 
 
 def add_json_argument(parser: argparse.ArgumentParser) -> None:

@@ -133,9 +133,9 @@ PREFERENCE_CASES = [
     Case("landmark-ambiguous", ("explain", "m.toml", "--locality", "segment:landmark-4"),
          ("this map has 2 landmarks; say which",), {"m.toml": _layout("S L . L D")}),
     Case("execute-negative-seed", ("execute", "paper", "--seed", "-1", "--no-gif"),
-         ("--seed: expected a non-negative integer, got -1",)),
+         ("--seed: expected a non-negative integer, got '-1'",)),
     Case("calibrate-negative-seed", ("calibrate", "--seed", "-5"),
-         ("--seed must be a non-negative integer, got -5",)),
+         ("--seed: expected a non-negative integer, got '-5'",)),
     Case("calibrate-endless", ("calibrate", "--trials", "9" * 23),
          ("--trials must be at most 100,000",)),
 ]

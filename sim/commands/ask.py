@@ -8,6 +8,7 @@ from sim.arguments import (
     add_json_argument,
     add_map_argument,
     add_preference_arguments,
+    preference_and_plan,
     print_result,
 )
 
@@ -26,15 +27,11 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
 
 def run(args: argparse.Namespace) -> int:
     """Plan, answer and print."""
-    from explanation import Preference, answer
-    from planning import GridMDP, load_map, solve
-    from sim.commands.chat import preset_from_flags
+    from explanation import answer
 
-    grid_map = load_map(args.map)
-    preference = Preference.parse(grid_map=grid_map, **preset_from_flags(args, grid_map))
-    plan = solve(GridMDP(grid_map), preference.objective)
+    preference, plan = preference_and_plan(args)
     result = answer(args.question, plan, preference)
-    document = {"map": grid_map.name, "question": args.question,
+    document = {"map": plan.mdp.grid_map.name, "question": args.question,
                 "preference": preference.to_dict(), "answer": result.text,
                 "kind": result.kind.value, "details": result.details}
     print_result(args, document, result.text)

@@ -11,7 +11,7 @@ import argparse
 
 from planning import SlipKind, TransitionModel, load_map
 from planning.errors import NavexplainError
-from sim.arguments import add_json_argument, print_result
+from sim.arguments import add_json_argument, add_seed_argument, print_result
 
 HELP = "measure the simulator's slip against the MDP (chi-square test)"
 
@@ -26,8 +26,7 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     """``[--trials N] [--seed N] [--success-probability P] [--split S:L:R:B] [--map MAP]``."""
     parser.add_argument("--trials", type=int, default=1000,
                         help="how many single-step trials (default: 1000)")
-    parser.add_argument("--seed", type=int, default=0,
-                        help="the seed of every random choice (default: 0)")
+    add_seed_argument(parser, "every random choice")
     parser.add_argument("--success-probability", type=float, default=0.8, metavar="P",
                         help="the model's probability of the intended move (default: 0.8)")
     parser.add_argument("--split", default="1:1:1:1", metavar="S:L:R:B",

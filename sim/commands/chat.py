@@ -12,12 +12,14 @@ from __future__ import annotations
 import argparse
 import sys
 
-from explanation.conflicts import ELEMENTS
-from explanation.errors import PreferenceError
-from explanation.menus import parse_element
 from explanation.session import Session
 from planning import load_map
-from sim.arguments import add_map_argument, add_preference_arguments
+from sim.arguments import (
+    add_map_argument,
+    add_preference_arguments,
+    add_seed_argument,
+    preset_from_flags,
+)
 from sim.dialogue import (
     EndOfInput,
     add_run_arguments,
@@ -36,35 +38,10 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     """``MAP [prefs] [--out DIR] [--seed N] [--force] [--no-gif] [--no-execute]``."""
     add_map_argument(parser)
     add_preference_arguments(parser, asked=True)
-    parser.add_argument("--seed", type=_seed, default=0,
-                        help="the seed of the execution's slip draws (default: 0)")
+    add_seed_argument(parser, "the execution's slip draws")
     add_run_arguments(parser)
     parser.epilog = ("Preference flags fix their element and skip its menu; the others are "
                      "asked. Without --out, files go to a new folder navexplain-out/chat-<time>.")
-
-
-def _seed(text: str) -> int:
-    """A non-negative integer (argparse reports anything else as a usage error)."""
-    if not text.isdigit():
-        raise argparse.ArgumentTypeError(f"expected a non-negative integer, got '{text}'")
-    return int(text)
-
-
-def preset_from_flags(args: argparse.Namespace, grid_map) -> dict[str, str]:
-    """The preference elements given as flags, each checked against the map.
-
-    Raises:
-        PreferenceError: naming the flag, e.g. ``--locality: unknown region 'x'; ...``.
-    """
-    preset = {}
-    for name in ELEMENTS:
-        value = getattr(args, name)
-        if value is not None:
-            try:
-                preset[name] = parse_element(grid_map, name, value)
-            except PreferenceError as error:
-                raise PreferenceError(f"--{name}: {error}") from None
-    return preset
 
 
 def run(args: argparse.Namespace) -> int:

@@ -11,16 +11,16 @@ from __future__ import annotations
 import argparse
 import sys
 
-from explanation import Preference
-from explanation.errors import PreferenceError
-from planning import GridMDP, SlipKind, load_map, solve
+from planning import SlipKind
 from sim.arguments import (
     add_json_argument,
     add_map_argument,
     add_preference_arguments,
+    add_seed_argument,
+    positive_integer,
+    preference_and_plan,
     print_result,
 )
-from sim.commands.chat import preset_from_flags
 
 HELP = "plan and execute in PyBullet, no dialogue: trace.json, narration.txt, run.gif"
 
@@ -32,14 +32,12 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--out", metavar="DIR",
                         help="the folder for trace.json, narration.txt and run.gif (default: "
                              "a new folder navexplain-out/execute-<time>)")
-    parser.add_argument("--seed", type=int, default=0,
-                        help="the seed of the slip draws; the same seed gives the same trace "
-                             "(default: 0)")
+    add_seed_argument(parser, "the slip draws")
     parser.add_argument("--no-gif", action="store_true",
                         help="render no run.gif (physics only, much faster)")
     parser.add_argument("--force", action="store_true",
                         help="overwrite the files of an earlier run in --out")
-    parser.add_argument("--max-steps", type=int, default=None, metavar="N",
+    parser.add_argument("--max-steps", type=positive_integer, default=None, metavar="N",
                         help="stop after N steps if the destination is not reached (default: "
                              "ten times the nominal route, at least 100)")
     add_json_argument(parser)
@@ -59,13 +57,8 @@ def run(args: argparse.Namespace) -> int:
     from sim.dialogue import output_folder
     from sim.execution import execute_plan
 
-    if args.seed < 0:
-        raise PreferenceError(f"--seed: expected a non-negative integer, got {args.seed}")
-    if args.max_steps is not None and args.max_steps < 1:
-        raise PreferenceError(f"--max-steps: expected a positive integer, got {args.max_steps}")
-    grid_map = load_map(args.map)
-    preference = Preference.parse(grid_map=grid_map, **preset_from_flags(args, grid_map))
-    plan = solve(GridMDP(grid_map), preference.objective)
+    preference, plan = preference_and_plan(args)
+    grid_map = plan.mdp.grid_map
     with output_folder(args, "execute") as folder:
         result = execute_plan(plan, preference, folder, args.seed, gif=not args.no_gif,
                               progress=_progress, max_steps=args.max_steps)

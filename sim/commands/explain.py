@@ -8,6 +8,7 @@ from sim.arguments import (
     add_json_argument,
     add_map_argument,
     add_preference_arguments,
+    preference_and_plan,
     print_result,
 )
 
@@ -29,14 +30,10 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
 
 def run(args: argparse.Namespace) -> int:
     """Plan, explain and print."""
-    from explanation import Coverage, Preference, basic_explanation, explain
-    from planning import GridMDP, load_map, solve
-    from sim.commands.chat import preset_from_flags
+    from explanation import Coverage, basic_explanation, explain
     from sim.commands.plan import plan_document
 
-    grid_map = load_map(args.map)
-    preference = Preference.parse(grid_map=grid_map, **preset_from_flags(args, grid_map))
-    plan = solve(GridMDP(grid_map), preference.objective)
+    preference, plan = preference_and_plan(args)
     document = plan_document(plan)
     document["preference"] = preference.to_dict()
     if args.basic:
