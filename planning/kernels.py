@@ -201,7 +201,7 @@ def _plain_update(neighbours, weights, stay_probability, entry_cost, after,
 
 @numba.njit(**_JIT)
 def optimal_sweeps(neighbours, weights, stay_probability, entry_cost, order, after,
-                   tolerance, max_sweeps):  # pragma: no cover - compiled
+                   tolerance, max_sweeps, lagged=True):  # pragma: no cover - compiled
     """Gauss-Seidel sweeps of the optimal Bellman equation on ``after = V + entry_cost``.
 
     The cells must be numbered in sweep order (``order`` increasing; the destination,
@@ -214,40 +214,25 @@ def optimal_sweeps(neighbours, weights, stay_probability, entry_cost, order, aft
     lagging differences instead removed it in one sweep and cut the sweeps 3-5 times on
     random maps. The fixed point is the same (at it, lagged and current agree). Stops
     when the largest change of a sweep is below ``tolerance``; returns the sweep count.
+
+    ``lagged=False`` gives plain sweeps (only the true self-loop solved), the finishing
+    method: where several moves tie (open floors), the lagged sweeps can settle into a
+    cycle a little off the fixed point, because which neighbours count as upstream
+    switches with the values; plain sweeps have no such switch and converge steadily
+    from close to the fixed point.
     """
     for sweep in range(max_sweeps):
         change = 0.0
         for position in range(order.shape[0]):
             cell = order[position]
             cost = entry_cost[cell]
-            best = _lagged_value(weights, stay_probability, cost,
-                                 _lagged_terms(neighbours, after, cell))
+            best = np.inf
+            if lagged:
+                best = _lagged_value(weights, stay_probability, cost,
+                                     _lagged_terms(neighbours, after, cell))
             if best == np.inf:
                 best = _plain_update(neighbours, weights, stay_probability, entry_cost,
                                      after, cell)
-            change = max(change, abs(best - after[cell]))
-            after[cell] = best
-        if change < tolerance:
-            return sweep + 1
-    return max_sweeps
-
-
-@numba.njit(**_JIT)
-def plain_sweeps(neighbours, weights, stay_probability, entry_cost, order, after, tolerance,
-                 max_sweeps):  # pragma: no cover - compiled
-    """Plain Gauss-Seidel sweeps (only the true self-loop solved), the finishing method.
-
-    Where several moves tie (open floors), the lagged sweeps of ``optimal_sweeps`` can
-    settle into a cycle a little off the fixed point, because which neighbours count as
-    upstream switches with the values. Plain sweeps have no such switch: from close to
-    the fixed point they converge steadily. Same contract as ``optimal_sweeps``.
-    """
-    for sweep in range(max_sweeps):
-        change = 0.0
-        for position in range(order.shape[0]):
-            cell = order[position]
-            best = _plain_update(neighbours, weights, stay_probability, entry_cost, after,
-                                 cell)
             change = max(change, abs(best - after[cell]))
             after[cell] = best
         if change < tolerance:

@@ -256,9 +256,9 @@ def _kernel_iteration(mdp: GridMDP, weight: float,
     residual = converge(sweeps, bellman_residual, tolerance, patience=1)
     if residual > tolerance:  # the lagged sweeps cycle near ties: finish with plain ones
         residual = converge(
-            lambda change_tolerance, max_sweeps: kernels.plain_sweeps(
+            lambda change_tolerance, max_sweeps: kernels.optimal_sweeps(
                 neighbours, tables.weights, tables.stay_probability, cost, sweep, after,
-                change_tolerance, max_sweeps),
+                change_tolerance, max_sweeps, False),
             bellman_residual, tolerance, patience=16)
     swept = after - cost
     values = np.full(mdp.num_cells, np.inf)
