@@ -253,7 +253,9 @@ def _kernel_iteration(mdp: GridMDP, weight: float,
         return kernels.bellman_residual(neighbours, tables.weights, tables.stay_probability,
                                         cost, sweep, after - cost, q_swept)
 
-    residual = converge(sweeps, bellman_residual, tolerance, patience=1)
+    # A cycle of the lagged sweeps shows as a residual that stops reaching new minima; a
+    # slow start does not (safest on random maps falls slowly, then fast).
+    residual = converge(sweeps, bellman_residual, tolerance, patience=2, fall=1.0)
     if residual > tolerance:  # the lagged sweeps cycle near ties: finish with plain ones
         residual = converge(
             lambda change_tolerance, max_sweeps: kernels.optimal_sweeps(

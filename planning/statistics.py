@@ -247,7 +247,8 @@ def _kernel_policy_values(mdp: GridMDP, policy: np.ndarray,
     return values
 
 
-def converge(sweeps, residual, tolerance: float, patience: int = 8) -> float:
+def converge(sweeps, residual, tolerance: float, patience: int = 8,
+             fall: float = 0.5) -> float:
     """Sweep until ``residual()`` is at most ``tolerance``, checking every few sweeps.
 
     Args:
@@ -256,7 +257,9 @@ def converge(sweeps, residual, tolerance: float, patience: int = 8) -> float:
             ``max_sweeps`` have run.
         residual: the current Bellman residual (the certificate of the stopping rule).
         tolerance: the residual to reach.
-        patience: give up when the residual has not halved in this many checks.
+        patience: give up after this many checks in a row without progress.
+        fall: progress means a residual below ``fall`` times the best so far (0.5: it
+            halved; 1.0: any new minimum).
 
     Returns:
         The last residual. It exceeds ``tolerance`` only when the iteration stalled (at
@@ -269,7 +272,7 @@ def converge(sweeps, residual, tolerance: float, patience: int = 8) -> float:
         current = residual()
         if current <= tolerance:
             return current
-        best, stalled = (current, 0) if current <= best / 2 else (best, stalled + 1)
+        best, stalled = (current, 0) if current < best * fall else (best, stalled + 1)
         if stalled >= patience:
             return current
         change_tolerance /= 4
