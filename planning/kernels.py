@@ -18,6 +18,10 @@ that intended move ``a`` goes in direction ``m``, both indexing ``MOVES``) and
 each cell's self-loop exactly: with ``p_self`` the probability of ending in ``s``,
 ``V(s) = (unit + p_self * c(s) + sum_{n_m != s} weights[a, m] U(n_m)) / (1 - p_self)``
 has the same fixed point and the same minimising moves as ``V(s) = min_a Q(s, a)``.
+
+Why one module of some 500 lines: these are all the code that Numba compiles, and they
+share small inlined helpers; keeping them together keeps Numba out of every other
+module and gives one place for its on-disk cache.
 """
 
 from __future__ import annotations
