@@ -81,10 +81,21 @@ def plan_document(plan: Plan) -> dict:
     }
 
 
+#: Routes longer than this are shown by their ends in text (``--json`` has them whole).
+ROUTE_TEXT_LIMIT = 40
+
+
 def route_text(route: list[dict]) -> str:
-    """A route as the spec's table writes it: ``20E 21E 22N ... 4stop``."""
-    words = ("stop" if step["action"] == "stop" else step["action"][0].upper() for step in route)
-    return " ".join(f"{step['cell']}{word}" for step, word in zip(route, words, strict=True))
+    """A route as the spec's table writes it: ``20E 21E 22N ... 4stop``.
+
+    A route of more than ``ROUTE_TEXT_LIMIT`` states shows its first and last 10, with
+    the number left out between them.
+    """
+    words = ["stop" if step["action"] == "stop" else step["action"][0].upper() for step in route]
+    cells = [f"{step['cell']}{word}" for step, word in zip(route, words, strict=True)]
+    if len(cells) > ROUTE_TEXT_LIMIT:
+        cells[10:-10] = [f"... ({len(cells) - 20} more) ..."]
+    return " ".join(cells)
 
 
 def draw_route(plan: Plan, route: tuple[RouteStep, ...] | None = None) -> str:
