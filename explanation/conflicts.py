@@ -37,6 +37,7 @@ __all__ = [
     "classify_conflict",
     "explanation_or_reason",
     "plan_conflicts",
+    "route_arrows",
     "route_cells",
 ]
 
@@ -193,6 +194,14 @@ def route_cells(plan: Plan) -> tuple[int, ...]:
     return tuple(step.cell for step in nominal_route(plan.mdp, plan.policy))
 
 
+def route_arrows(plan: Plan) -> str:
+    """The nominal route as ``20 -> 21 -> ... -> 4``; a long one by its first and last 8."""
+    cells = [str(cell) for cell in route_cells(plan)]
+    if len(cells) > 30:
+        cells[8:-8] = [f"... ({len(cells) - 16} more) ..."]
+    return " -> ".join(cells)
+
+
 def _place(grid_map: GridMap, cell: int) -> str:
     return grid_map.place_name(cell) or f"grid {cell}"
 
@@ -305,9 +314,8 @@ def _route_unchanged(old_plan: Plan, new_plan: Plan) -> PlanConflict | None:
         numbers = (f"only the actions after a slip differ (expected steps {old.expected_steps:.2f}"
                    f" -> {new.expected_steps:.2f}, expected crowded entries "
                    f"{old.expected_crowded:.2f} -> {new.expected_crowded:.2f})")
-    route = " -> ".join(str(step.cell) for step in old_route)
     message = (f"Note: re-planning for {new_plan.objective.phrase} gives the same route as "
-               f"{old_plan.objective.phrase} ({route}); {numbers}.")
+               f"{old_plan.objective.phrase} ({route_arrows(old_plan)}); {numbers}.")
     return PlanConflict(PlanConflictKind.ROUTE_UNCHANGED, message)
 
 

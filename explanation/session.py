@@ -35,7 +35,7 @@ from explanation.conflicts import (
     classify_conflict,
     explanation_or_reason,
     plan_conflicts,
-    route_cells,
+    route_arrows,
 )
 from explanation.errors import PreferenceError, QuestionError
 from explanation.menus import (
@@ -290,8 +290,8 @@ class Session:
 
     def _adopt(self, plan: Plan) -> None:
         self._plans.append(plan)
-        route = " -> ".join(str(cell) for cell in route_cells(plan))
-        self._say(f"I planned {plan.objective.phrase}: {route} ({route_summary(plan)}).",
+        self._say(f"I planned {plan.objective.phrase}: {route_arrows(plan)} "
+                  f"({route_summary(plan)}).",
                   plan=len(self._plans) - 1)
 
     def _explain(self) -> None:
@@ -343,8 +343,7 @@ class Session:
     def _finalize(self) -> None:
         self._state = State.FINALIZED
         self._prompt = None
-        route = " -> ".join(str(cell) for cell in route_cells(self.plan))
-        self._say(f"The plan is final: {self.plan.objective.phrase}, {route}. "
+        self._say(f"The plan is final: {self.plan.objective.phrase}, {route_arrows(self.plan)}. "
                   "The robot will now execute it.")
 
     # -- helpers ---------------------------------------------------------------------------
