@@ -53,11 +53,6 @@ class CellKind(enum.IntEnum):
         """Whether entering a cell of this kind costs one safety unit (the paper's R2)."""
         return self is CellKind.CROWDED
 
-    @classmethod
-    def from_symbol(cls, symbol: str) -> CellKind:
-        """The kind written as ``symbol``; raises KeyError for an unknown symbol."""
-        return _KINDS_BY_SYMBOL[symbol]
-
 
 _SYMBOLS = {
     CellKind.CORRIDOR: ".",
@@ -67,7 +62,6 @@ _SYMBOLS = {
     CellKind.DESTINATION: "D",
     CellKind.LANDMARK: "L",
 }
-_KINDS_BY_SYMBOL = {symbol: kind for kind, symbol in _SYMBOLS.items()}
 
 
 @dataclass(frozen=True, eq=False)
