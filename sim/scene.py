@@ -247,8 +247,9 @@ def add_floor_mesh(client: int, mesh: tuple[np.ndarray, np.ndarray],
     ``mesh`` is ``(vertices (N, 3), triangles (M, 3) of vertex indices)``, counter-clockwise
     seen from above; ``colour`` is RGBA in 0..1. Nothing collides with these bodies.
 
-    The mesh is split into pieces of at most ``_MAX_MESH_VERTICES`` vertices, PyBullet's
-    limit per shape being a little above 100 000; a 100x100 map needs one piece per layer.
+    The mesh is split into pieces of at most ``_MAX_MESH_TRIANGLES`` triangles (so at most
+    90 000 vertices), PyBullet's limit per shape being a little above 100 000 vertices; a
+    100x100 map needs one piece per layer.
     """
     import pybullet as p
 
