@@ -22,22 +22,18 @@ from planning.statistics import (
     route_statistics,
 )
 
+# Sorted, as ruff's RUF022 wants; the imports above group the names by module.
 __all__ = [
-    # the MDP
     "MOVES",
     "Action",
-    # maps
     "CellKind",
     "GridMDP",
     "GridMap",
-    # errors
     "MapError",
     "NavexplainError",
     "Objective",
-    # planners
     "Plan",
     "PolicyError",
-    # statistics
     "RouteStatistics",
     "RouteStep",
     "SlipKind",
