@@ -6,16 +6,14 @@ A section is a module ``sim/bench/<name>.py`` listed in ``SECTIONS``. It defines
 - ``rows(options: BenchOptions) -> Iterable[Row]``: the measurements, yielded one by one
   (the runner prints each row as it comes, so a long run shows progress).
 
-A section whose module does not exist yet is skipped with a note. A section measures
-inside this (warm) process and warms up its own code first (e.g. compiled kernels).
-A peer that cannot be imported is reported by the section in one ``Row`` whose ``note``
-says so, and the run goes on.
+A section measures inside this (warm) process and warms up its own code first (e.g.
+compiled kernels). A peer that cannot be imported is reported by the section in one
+``Row`` whose ``note`` says so, and the run goes on.
 """
 
 from __future__ import annotations
 
 import importlib
-import importlib.util
 import json
 import platform
 import sys
@@ -112,12 +110,6 @@ def run_sections(names: Iterable[str], options: BenchOptions, as_json: bool,
         "sections": [],
     }
     for name in names:
-        if importlib.util.find_spec(f"sim.bench.{name}") is None:
-            if not as_json:
-                out.write(f"\n[{name}] not available yet (no sim/bench/{name}.py); skipped\n")
-            document["sections"].append({"name": name, "title": "", "rows": [],
-                                         "note": "not available"})
-            continue
         module = importlib.import_module(f"sim.bench.{name}")
         section = {"name": name, "title": module.TITLE, "rows": []}
         document["sections"].append(section)
