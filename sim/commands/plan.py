@@ -4,7 +4,7 @@ Text output (``navexplain plan paper``)::
 
     paper (5x5), shortest: from the start (cell 20) to the destination (cell 4)
     route: 20E 21E 22N 17N 12E 13N 8E 9N 4stop
-    expected steps 10.613 (nominal route 8), expected crowded entries 1.540 (nominal route 2)
+    expected steps 10.613 (nominal route 8), expected crowded entries 1.540 (nominal route 1)
     reaches the destination within 16 steps with probability 0.9...
 
       map          route
