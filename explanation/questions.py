@@ -226,7 +226,7 @@ def _what(plan: Plan, book: PhraseBook, corpus: Corpus, cells: list[int]) -> tup
     return " ".join(texts), {"states": details}
 
 
-def _when(plan: Plan, book: PhraseBook, corpus: Corpus, action_text: str) -> tuple[str, dict]:
+def _when(book: PhraseBook, corpus: Corpus, action_text: str) -> tuple[str, dict]:
     if not book.is_action_phrase(action_text):
         raise _unknown_action(action_text)
     phrase = normalize(action_text)
@@ -284,7 +284,7 @@ def _read_what(groups: _Groups, plan: Plan, book: PhraseBook, corpus: Corpus,
 
 def _read_when(groups: _Groups, plan: Plan, book: PhraseBook, corpus: Corpus,
                question: str) -> tuple[str, dict]:
-    return _when(plan, book, corpus, groups["action"])
+    return _when(book, corpus, groups["action"])
 
 
 def _read_what_if(groups: _Groups, plan: Plan, book: PhraseBook, corpus: Corpus,
