@@ -23,7 +23,8 @@ from typing import NamedTuple, TextIO
 
 import numpy as np
 
-__all__ = ["DEFAULT_SIZES", "SECTIONS", "BenchOptions", "Row", "format_row", "run_sections"]
+__all__ = ["DEFAULT_SIZES", "SECTIONS", "BenchOptions", "Row", "format_row", "run_sections",
+           "verdict"]
 
 #: The sections, in the order they run.
 SECTIONS = ("planning", "simulation", "rendering")
@@ -69,6 +70,11 @@ class Row(NamedTuple):
     peak_mib: float | None = None
     goal: str = ""
     note: str = ""
+
+
+def verdict(met: bool) -> str:
+    """A goal's verdict in a row's ``goal`` text: ``"met"`` or ``"MISSED"``."""
+    return "met" if met else "MISSED"
 
 
 _COLUMNS = (("case", 24), ("size", 11), ("time", 10), ("peak MiB", 9), ("goal", 18),

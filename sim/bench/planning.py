@@ -19,7 +19,7 @@ from collections.abc import Iterator
 import numpy as np
 
 from planning import CellKind, GridMap, GridMDP, Objective, solve
-from sim.bench import BenchOptions, Row
+from sim.bench import BenchOptions, Row, verdict
 
 __all__ = ["GOALS", "MEMORY_GOAL_MIB", "TITLE", "plan_once", "random_map", "rows"]
 
@@ -82,10 +82,10 @@ def _goal(size: int, objective: Objective, seconds: float, peak: float) -> str:
     parts = []
     limit = GOALS.get((size, objective.value))
     if limit is not None:
-        parts.append(f"< {limit:g} s: {'met' if seconds < limit else 'MISSED'}")
+        parts.append(f"< {limit:g} s: {verdict(seconds < limit)}")
     if size == 1000 and objective is Objective.SHORTEST:
         parts.append(f"< {MEMORY_GOAL_MIB} MiB: "
-                     f"{'met' if peak < MEMORY_GOAL_MIB else 'MISSED'}")
+                     f"{verdict(peak < MEMORY_GOAL_MIB)}")
     return "; ".join(parts)
 
 

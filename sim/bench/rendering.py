@@ -22,7 +22,7 @@ import time
 from collections.abc import Iterator
 from pathlib import Path
 
-from sim.bench import BenchOptions, Row
+from sim.bench import BenchOptions, Row, verdict
 
 __all__ = ["DEMO_GOAL_SECONDS", "DEMO_RATIO_GOAL", "SCENE_GOAL_SECONDS", "TITLE", "WIDTH",
            "rows"]
@@ -39,10 +39,6 @@ SCENE_GOAL_SECONDS = 1.0
 #: Frames timed when ``--repeat`` is not given, and frames per route step.
 _FRAMES = 60
 _FRAMES_PER_STEP = 8
-
-
-def _verdict(met: bool) -> str:
-    return "met" if met else "MISSED"
 
 
 def rows(options: BenchOptions) -> Iterator[Row]:
@@ -146,7 +142,7 @@ def _scene_row() -> Row:
     finally:
         p.disconnect(client)
     return Row("build_scene", "50x50", seconds,
-               goal=f"< {SCENE_GOAL_SECONDS:.0f} s: {_verdict(seconds < SCENE_GOAL_SECONDS)}",
+               goal=f"< {SCENE_GOAL_SECONDS:.0f} s: {verdict(seconds < SCENE_GOAL_SECONDS)}",
                note=f"{len(scene.body_ids)} bodies ({len(scene.obstacles)} obstacles)")
 
 
@@ -180,7 +176,7 @@ def _demo_rows(frame_interval: float) -> Iterator[Row]:
                 play_ms += gif.info["duration"]
     captured = round((play_ms / 1000 - DEFAULT_HOLD_SECONDS) / frame_interval)
     yield Row("demo (fresh process)", f"{captured} frames", wall,
-              goal=f"< {DEMO_GOAL_SECONDS:.0f} s: {_verdict(wall < DEMO_GOAL_SECONDS)}",
+              goal=f"< {DEMO_GOAL_SECONDS:.0f} s: {verdict(wall < DEMO_GOAL_SECONDS)}",
               note="dialogue, physics, frames, GIF and start-up")
     client = p.connect(p.DIRECT)
     try:
@@ -193,5 +189,5 @@ def _demo_rows(frame_interval: float) -> Iterator[Row]:
         p.disconnect(client)
     ratio = wall / floor
     yield Row("demo render floor", f"{captured} frames", floor,
-              goal=f"<= {DEMO_RATIO_GOAL}x: {_verdict(ratio <= DEMO_RATIO_GOAL)}",
+              goal=f"<= {DEMO_RATIO_GOAL}x: {verdict(ratio <= DEMO_RATIO_GOAL)}",
               note=f"the demo took {ratio:.2f}x the time of its {captured} views alone")

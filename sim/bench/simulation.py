@@ -11,7 +11,7 @@ from __future__ import annotations
 
 from collections.abc import Iterator
 
-from sim.bench import BenchOptions, Row
+from sim.bench import BenchOptions, Row, verdict
 
 __all__ = ["CALIBRATION_GOAL_SECONDS", "CALIBRATION_TRIALS", "SPEED_UP_GOAL", "TITLE", "rows"]
 
@@ -25,10 +25,6 @@ CALIBRATION_GOAL_SECONDS = 60.0
 #: Maps executed, and runs (seeds) per map when ``--repeat`` is not given.
 _MAPS = ("paper", "hospital")
 _RUNS = 3
-
-
-def _verdict(met: bool) -> str:
-    return "met" if met else "MISSED"
 
 
 def rows(options: BenchOptions) -> Iterator[Row]:
@@ -54,13 +50,13 @@ def rows(options: BenchOptions) -> Iterator[Row]:
         steps = sum(len(result.steps) for result in results)
         speed_up = simulated / wall
         yield Row(f"execute {name} physics", f"{grid_map.num_rows}x{grid_map.num_cols}", wall,
-                  goal=f">= {SPEED_UP_GOAL:.0f}x: {_verdict(speed_up >= SPEED_UP_GOAL)}",
+                  goal=f">= {SPEED_UP_GOAL:.0f}x: {verdict(speed_up >= SPEED_UP_GOAL)}",
                   note=f"{speed_up:.0f}x real time: {simulated:.1f} s simulated, {steps} steps "
                        f"in {runs} runs (seeds {options.seed}-{options.seed + runs - 1})")
     result = calibrate(CALIBRATION_TRIALS, options.seed)
     yield Row("calibrate", f"{CALIBRATION_TRIALS} trials", result.wall_seconds,
               goal=f"< {CALIBRATION_GOAL_SECONDS:.0f} s: "
-                   f"{_verdict(result.wall_seconds < CALIBRATION_GOAL_SECONDS)}",
+                   f"{verdict(result.wall_seconds < CALIBRATION_GOAL_SECONDS)}",
               note=f"chi2 {result.chi2:.2f} (df {result.degrees_of_freedom}), p "
                    f"{result.p_value:.3f}, {result.simulated_time / result.wall_seconds:.0f}x "
                    f"real time, seed {options.seed}")
