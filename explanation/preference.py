@@ -17,6 +17,7 @@ from __future__ import annotations
 
 import enum
 import re
+from collections.abc import Iterable
 from dataclasses import dataclass
 from dataclasses import replace as _replace_fields
 
@@ -232,6 +233,14 @@ class Locality:
 _ELEMENTS = ("objective", "locality", "specificity", "corpus")
 
 
+def _check_element_names(names: Iterable[str]) -> None:
+    """Raise PreferenceError for the first of ``names`` that is not a preference element."""
+    unknown = [name for name in names if name not in _ELEMENTS]
+    if unknown:
+        raise PreferenceError(f"unknown preference element '{unknown[0]}'"
+                              f"{suggestion(unknown[0], _ELEMENTS)}")
+
+
 @dataclass(frozen=True)
 class Preference:
     """The paper's preference tuple rho = (ob, lo, sp, co) (section III-A).
@@ -278,20 +287,14 @@ class Preference:
         Raises:
             PreferenceError: for an unknown element name or value.
         """
-        unknown = [name for name in changes if name not in _ELEMENTS]
-        if unknown:
-            raise PreferenceError(f"unknown preference element '{unknown[0]}'"
-                                  f"{suggestion(unknown[0], _ELEMENTS)}")
+        _check_element_names(changes)
         merged = {**self.to_dict(), **{name: value for name, value in changes.items()}}
         return _replace_fields(self, **vars(Preference.parse(**merged, grid_map=grid_map)))
 
     @classmethod
     def from_dict(cls, document: dict, grid_map: GridMap | None = None) -> Preference:
         """The inverse of ``to_dict``; missing elements take their defaults."""
-        unknown = [name for name in document if name not in _ELEMENTS]
-        if unknown:
-            raise PreferenceError(f"unknown preference element '{unknown[0]}'"
-                                  f"{suggestion(unknown[0], _ELEMENTS)}")
+        _check_element_names(document)
         return cls.parse(**document, grid_map=grid_map)
 
     def to_dict(self) -> dict[str, str]:
