@@ -288,7 +288,7 @@ class Preference:
             PreferenceError: for an unknown element name or value.
         """
         _check_element_names(changes)
-        merged = {**self.to_dict(), **{name: value for name, value in changes.items()}}
+        merged = {**self.to_dict(), **changes}
         return _replace_fields(self, **vars(Preference.parse(**merged, grid_map=grid_map)))
 
     @classmethod
