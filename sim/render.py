@@ -158,11 +158,12 @@ class Renderer:
         camera: the map view's ``Camera`` (use ``camera.project`` to place things).
         route_bodies: the bodies of the route geometry added to the scene's client.
 
-    Example:
-        >>> renderer = Renderer(scene, [cell for cell, _ in route], width=480)
-        >>> frame = renderer.capture(robot.pose[:2], trail, "The robot moves east in grid 20.",
-        ...                          "step 1 of 8")
-        >>> frame.shape  # (renderer.height, 480, 3), uint8
+    Example (with a built ``scene``, its ``robot`` and the plan's nominal ``route``)::
+
+        renderer = Renderer(scene, [cell for cell, _ in route], width=480)
+        frame = renderer.capture(robot.pose()[:2], trail, "The robot moves east in grid 20.",
+                                 "step 1 of 8")
+        frame.shape  # (renderer.height, 480, 3), uint8
     """
 
     def __init__(self, scene: Scene, route_cells: Sequence[int], width: int = 480,
