@@ -21,6 +21,9 @@ Cost: ``getCameraImage`` is the floor of each frame; everything else is cached. 
 header, legend and caption band images are drawn once per distinct text, and the cell
 numbers are a static overlay, pasted per frame in a few small pieces. Around the map the
 view keeps the renderer's white.
+
+The module is somewhat over 400 lines because the frame's four bands share one layout
+(sizes, fonts, margins, colours) and one cache; split apart they would pass it around.
 """
 
 from __future__ import annotations
