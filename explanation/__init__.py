@@ -3,8 +3,8 @@
 Imports ``planning`` only (no PyBullet).
 """
 
-from explanation.errors import PreferenceError, QuestionError
-from explanation.explain import (
+from navexplain.explanation.errors import PreferenceError, QuestionError
+from navexplain.explanation.explain import (
     Coverage,
     Explanation,
     Sentence,
@@ -12,9 +12,15 @@ from explanation.explain import (
     explain,
     find_states,
 )
-from explanation.narration import ExecutedStep, narrate
-from explanation.preference import Corpus, Locality, LocalityKind, Preference, Specificity
-from explanation.questions import Answer, QuestionKind, answer, questions
+from navexplain.explanation.narration import ExecutedStep, narrate
+from navexplain.explanation.preference import (
+    Corpus,
+    Locality,
+    LocalityKind,
+    Preference,
+    Specificity,
+)
+from navexplain.explanation.questions import Answer, QuestionKind, answer, questions
 
 __all__ = [
     "Answer",

@@ -6,7 +6,7 @@ The paper's answer template (section III-D), instantiated with the corpus's word
     the <objective>, while taking a different action <state> cannot guarantee the
     <objective>."
 
-The numbers come from ``explanation.contrast`` (one-step lookahead on the exact policy
+The numbers come from ``navexplain.explanation.contrast`` (one-step lookahead on the exact policy
 values), rounded to two decimals in the text and exact in ``Answer.details``.
 """
 
@@ -14,11 +14,11 @@ from __future__ import annotations
 
 import math
 
-from explanation.contrast import ActionOutcome, action_outcomes, policy_expectations
-from explanation.corpus import blocker, gerund
-from explanation.phrases import PhraseBook
-from explanation.preference import Corpus
-from planning import Action, Plan
+from navexplain.explanation.contrast import ActionOutcome, action_outcomes, policy_expectations
+from navexplain.explanation.corpus import blocker, gerund
+from navexplain.explanation.phrases import PhraseBook
+from navexplain.explanation.preference import Corpus
+from navexplain.planning import Action, Plan
 
 __all__ = ["alternative_names", "amount", "cell_details", "contrast_text", "join_words",
            "number", "numbers_text", "paper_answer", "state_summary"]

@@ -18,9 +18,8 @@ import functools
 from typing import NamedTuple
 
 import numpy as np
-
-from planning import Action, Plan, policy_values
-from planning.solver import TIE_TOLERANCE
+from navexplain.planning import Action, Plan, policy_values
+from navexplain.planning.solver import TIE_TOLERANCE
 
 __all__ = ["ActionOutcome", "action_outcomes", "policy_expectations"]
 
@@ -71,7 +70,7 @@ def action_outcomes(plan: Plan, cell: int) -> tuple[ActionOutcome, ...]:
     """One ``ActionOutcome`` per action available in ``cell`` (only stop at the destination).
 
     Example:
-        >>> from planning import GridMDP, Objective, load_map, solve
+        >>> from navexplain.planning import GridMDP, Objective, load_map, solve
         >>> plan = solve(GridMDP(load_map("paper")), Objective.SHORTEST)
         >>> [round(o.expected_steps, 3) for o in action_outcomes(plan, 4)]
         [0.0]

@@ -11,7 +11,7 @@ on arriving, whether the state is off the nominal route) into two phrases, the a
   regions, the corridor, the crowded passage): "moves along the corridor in the start",
   "moves into the crowded passage in the landmark", "turns into the alleyway towards the
   boardroom", "keeps to the highway three steps from the boardroom" (the words are
-  in ``explanation.landmark_words``);
+  in ``navexplain.explanation.landmark_words``);
 * ``egocentric``: turns relative to the robot's heading (the direction of its last move),
   "turns left in grid 22", "goes straight in grid 21"; with no heading yet (at the start)
   the robot "sets off east from grid 20".
@@ -24,15 +24,15 @@ import functools
 from collections import deque
 from typing import NamedTuple
 
-from explanation.landmark_words import (
+from navexplain.explanation.landmark_words import (
     blocker,
     landmark_action,
     landmark_place,
     landmark_question_place,
     place_preposition,
 )
-from explanation.preference import Corpus
-from planning import Action, GridMap, Plan, RouteStep, SlipKind, nominal_route
+from navexplain.explanation.preference import Corpus
+from navexplain.planning import Action, GridMap, Plan, RouteStep, SlipKind, nominal_route
 
 __all__ = [
     "RouteContext",

@@ -5,7 +5,7 @@ from __future__ import annotations
 import difflib
 from collections.abc import Iterable
 
-from planning.errors import NavexplainError, shortened
+from navexplain.planning.errors import NavexplainError, shortened
 
 __all__ = ["PreferenceError", "QuestionError", "quoted", "shortened", "suggestion"]
 

@@ -19,11 +19,10 @@ from dataclasses import dataclass
 from typing import NamedTuple
 
 import numpy as np
-
-from explanation.corpus import RouteContext, find_corpus, heading_after, route_context
-from explanation.errors import PreferenceError
-from explanation.preference import LocalityKind, Preference, Specificity, resolve_place
-from planning import Action, GridMap, Plan
+from navexplain.explanation.corpus import RouteContext, find_corpus, heading_after, route_context
+from navexplain.explanation.errors import PreferenceError
+from navexplain.explanation.preference import LocalityKind, Preference, Specificity, resolve_place
+from navexplain.planning import Action, GridMap, Plan
 
 __all__ = ["Coverage", "Explanation", "Sentence", "WalkStep", "basic_explanation", "explain",
            "find_states", "segment_cells", "walk"]
@@ -211,7 +210,7 @@ def explain(plan: Plan, preference: Preference,
             exist). A region the route never enters gives an empty explanation.
 
     Example:
-        >>> from planning import GridMDP, Objective, load_map, solve
+        >>> from navexplain.planning import GridMDP, Objective, load_map, solve
         >>> plan = solve(GridMDP(load_map("paper")), Objective.SHORTEST)
         >>> preference = Preference.parse(locality="segment:landmark-destination")
         >>> explain(plan, preference).texts()[:2]
@@ -241,7 +240,7 @@ def basic_explanation(plan: Plan) -> str:
     the preference (not personalized).
 
     Example:
-        >>> from planning import GridMDP, Objective, load_map, solve
+        >>> from navexplain.planning import GridMDP, Objective, load_map, solve
         >>> basic_explanation(solve(GridMDP(load_map("paper")), Objective.SHORTEST))
         'The robot moves east twice, north twice, east, north, east and north, and stops at \
 the destination in grid 4.'

@@ -25,7 +25,7 @@ from __future__ import annotations
 
 from typing import NamedTuple, Protocol
 
-from planning import Action, GridMap, Plan, RouteStep
+from navexplain.planning import Action, GridMap, Plan, RouteStep
 
 __all__ = ["Area", "area_of", "blocker", "landmark_action", "landmark_place",
            "landmark_question_place", "number_word", "place_preposition"]
@@ -145,7 +145,7 @@ def area_of(grid_map: GridMap, cell: int) -> Area:
 
 
 class _Context(Protocol):
-    """What the landmark words need of ``explanation.corpus.RouteContext``."""
+    """What the landmark words need of ``navexplain.explanation.corpus.RouteContext``."""
 
     plan: Plan
     grid_map: GridMap

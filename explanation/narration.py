@@ -26,7 +26,7 @@ from __future__ import annotations
 from collections.abc import Sequence
 from typing import NamedTuple
 
-from explanation.corpus import (
+from navexplain.explanation.corpus import (
     RouteContext,
     base_form,
     blocker,
@@ -35,10 +35,10 @@ from explanation.corpus import (
     place_preposition,
     route_context,
 )
-from explanation.explain import find_states
-from explanation.landmark_words import area_of
-from explanation.preference import Corpus, Preference
-from planning import Action, Plan, SlipKind
+from navexplain.explanation.explain import find_states
+from navexplain.explanation.landmark_words import area_of
+from navexplain.explanation.preference import Corpus, Preference
+from navexplain.planning import Action, Plan, SlipKind
 
 __all__ = ["ExecutedStep", "narrate"]
 
@@ -137,7 +137,7 @@ def narrate(steps: Sequence[ExecutedStep], plan: Plan,
         PreferenceError: for a segment not on the plan's route (see ``find_states``).
 
     Example:
-        >>> from planning import GridMDP, Objective, load_map, solve
+        >>> from navexplain.planning import GridMDP, Objective, load_map, solve
         >>> plan = solve(GridMDP(load_map("paper")), Objective.SHORTEST)
         >>> narrate([ExecutedStep(13, Action.NORTH, 8, 13, SlipKind.STAY)], plan, Preference())
         ('The robot tried to move north in grid 13 but slipped and stayed in grid 13.',)

@@ -13,10 +13,10 @@ from __future__ import annotations
 import functools
 import re
 
-from explanation.corpus import RouteContext, base_form, find_corpus, route_context
-from explanation.explain import Coverage, WalkStep, walk
-from explanation.preference import Corpus
-from planning import Action, Plan
+from navexplain.explanation.corpus import RouteContext, base_form, find_corpus, route_context
+from navexplain.explanation.explain import Coverage, WalkStep, walk
+from navexplain.explanation.preference import Corpus
+from navexplain.planning import Action, Plan
 
 __all__ = ["PhraseBook", "normalize", "phrase_book"]
 

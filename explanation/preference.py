@@ -21,8 +21,8 @@ from collections.abc import Iterable
 from dataclasses import dataclass
 from dataclasses import replace as _replace_fields
 
-from explanation.errors import PreferenceError, quoted, shortened, suggestion
-from planning import GridMap, Objective
+from navexplain.explanation.errors import PreferenceError, quoted, shortened, suggestion
+from navexplain.planning import GridMap, Objective
 
 __all__ = ["Corpus", "Locality", "LocalityKind", "Preference", "Specificity", "resolve_place"]
 
@@ -35,7 +35,7 @@ class Specificity(enum.Enum):
 
 
 class Corpus(enum.Enum):
-    """The vocabulary of the sentences (see ``explanation.corpus``)."""
+    """The vocabulary of the sentences (see ``navexplain.explanation.corpus``)."""
 
     CONCRETE = "concrete"
     LANDMARK = "landmark"

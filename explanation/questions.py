@@ -17,7 +17,7 @@ import enum
 import re
 from dataclasses import dataclass, field
 
-from explanation.answers import (
+from navexplain.explanation.answers import (
     cell_details,
     contrast_text,
     join_words,
@@ -25,14 +25,14 @@ from explanation.answers import (
     paper_answer,
     state_summary,
 )
-from explanation.contrast import action_outcomes
-from explanation.corpus import base_form, third_person
-from explanation.errors import QuestionError, quoted
-from explanation.explain import Explanation, explain
-from explanation.phrases import PhraseBook, normalize, phrase_book
-from explanation.preference import Corpus, Preference
-from explanation.what_if import blocked_answer
-from planning import Action, Plan
+from navexplain.explanation.contrast import action_outcomes
+from navexplain.explanation.corpus import base_form, third_person
+from navexplain.explanation.errors import QuestionError, quoted
+from navexplain.explanation.explain import Explanation, explain
+from navexplain.explanation.phrases import PhraseBook, normalize, phrase_book
+from navexplain.explanation.preference import Corpus, Preference
+from navexplain.explanation.what_if import blocked_answer
+from navexplain.planning import Action, Plan
 
 __all__ = ["EXAMPLE_QUESTIONS", "Answer", "QuestionKind", "answer", "questions"]
 
@@ -74,7 +74,7 @@ def answer(question: str, plan: Plan, preference: Preference) -> Answer:
             action that does not exist; the message gives examples it can answer.
 
     Example:
-        >>> from planning import GridMDP, Objective, load_map, solve
+        >>> from navexplain.planning import GridMDP, Objective, load_map, solve
         >>> plan = solve(GridMDP(load_map("paper")), Objective.SHORTEST)
         >>> answer("Why does the robot move east rather than take a different action in "
         ...        "grid 12?", plan, Preference()).text.split(", while")[0]

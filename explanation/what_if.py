@@ -2,11 +2,11 @@
 
 from __future__ import annotations
 
-from explanation.answers import amount, join_words, number
-from explanation.contrast import policy_expectations
-from explanation.corpus import route_context
-from explanation.explain import Coverage, walk
-from planning import CellKind, GridMDP, Plan, UnreachableDestinationError, solve
+from navexplain.explanation.answers import amount, join_words, number
+from navexplain.explanation.contrast import policy_expectations
+from navexplain.explanation.corpus import route_context
+from navexplain.explanation.explain import Coverage, walk
+from navexplain.planning import CellKind, GridMDP, Plan, UnreachableDestinationError, solve
 
 __all__ = ["blocked_answer"]
 

@@ -3,17 +3,32 @@
 Imports nothing of navexplain's other packages and needs only NumPy.
 """
 
-from planning.errors import (
+from navexplain.planning.errors import (
     MapError,
     NavexplainError,
     PolicyError,
     UnknownMapError,
     UnreachableDestinationError,
 )
-from planning.maps import CellKind, GridMap, bundled_map_names, format_map, load_map, parse_map
-from planning.mdp import MOVES, Action, GridMDP, Objective, SlipKind, Transition, TransitionModel
-from planning.solver import Plan, evaluate_policy, solve
-from planning.statistics import (
+from navexplain.planning.maps import (
+    CellKind,
+    GridMap,
+    bundled_map_names,
+    format_map,
+    load_map,
+    parse_map,
+)
+from navexplain.planning.mdp import (
+    MOVES,
+    Action,
+    GridMDP,
+    Objective,
+    SlipKind,
+    Transition,
+    TransitionModel,
+)
+from navexplain.planning.solver import Plan, evaluate_policy, solve
+from navexplain.planning.statistics import (
     RouteStatistics,
     RouteStep,
     nominal_route,

@@ -18,8 +18,7 @@ from dataclasses import dataclass, field
 from types import MappingProxyType
 
 import numpy as np
-
-from planning.errors import MapError
+from navexplain.planning.errors import MapError
 
 __all__ = ["CELL_ID_LIKE", "CellKind", "GridMap"]
 

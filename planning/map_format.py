@@ -1,7 +1,7 @@
 r"""The TOML map format: ``parse_map`` and its mirror ``format_map``.
 
 A map file is TOML with a ``layout`` multi-line string (one row per line, one symbol per
-cell, cells separated by spaces; legend in ``planning.grid``) and the optional keys
+cell, cells separated by spaces; legend in ``navexplain.planning.grid``) and the optional keys
 ``name``, ``description``, ``[regions]`` (region name -> list of cell ids) and ``[names]``
 (cell id as a string key -> place name)::
 
@@ -35,10 +35,9 @@ import tomllib
 from pathlib import Path
 
 import numpy as np
-
-from planning.errors import MapError, shortened
-from planning.grid import CELL_ID_LIKE, CellKind, GridMap
-from planning.map_text import Locator
+from navexplain.planning.errors import MapError, shortened
+from navexplain.planning.grid import CELL_ID_LIKE, CellKind, GridMap
+from navexplain.planning.map_text import Locator
 
 __all__ = ["format_map", "parse_map"]
 

@@ -1,6 +1,6 @@
 """Where things are in a map file's text: offsets, keys and array items as line and column.
 
-Used by ``planning.map_format`` for its error messages. Lines and columns are 1-based and
+Used by ``navexplain.planning.map_format`` for its error messages. Lines and columns are 1-based and
 count characters; a key is found bare (``highways``), quoted (``"main hall"``), dotted
 (``regions.highways``), in a table (``[regions]``) or in an inline table.
 """
@@ -12,8 +12,7 @@ import json
 import re
 
 import numpy as np
-
-from planning.errors import MapError
+from navexplain.planning.errors import MapError
 
 __all__ = ["Locator"]
 

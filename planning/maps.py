@@ -1,7 +1,7 @@
 """Grid maps: the typed map object, the TOML map format, and loading maps by path or name.
 
-The map object and cell kinds live in ``planning.grid``, the file format in
-``planning.map_format``; this module is where they meet the file system: ``load_map``
+The map object and cell kinds live in ``navexplain.planning.grid``, the file format in
+``navexplain.planning.map_format``; this module is where they meet the file system: ``load_map``
 takes a file path or the name of a map bundled in ``assets/maps/`` (e.g. ``"paper"``).
 
 Map legend (one symbol per cell, cells separated by spaces, one row per line):
@@ -19,9 +19,9 @@ import difflib
 import re
 from pathlib import Path
 
-from planning.errors import MapError, UnknownMapError, shortened
-from planning.grid import CellKind, GridMap
-from planning.map_format import format_map, parse_map
+from navexplain.planning.errors import MapError, UnknownMapError, shortened
+from navexplain.planning.grid import CellKind, GridMap
+from navexplain.planning.map_format import format_map, parse_map
 
 __all__ = [
     "CellKind",
@@ -40,7 +40,7 @@ _SHOWN_PATH = 200
 
 
 def _maps_folder():
-    from assets import asset_path  # assets ships with the distribution as package data
+    from navexplain.assets import asset_path  # assets ships with the distribution as package data
 
     return asset_path("maps")
 

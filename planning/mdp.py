@@ -32,8 +32,7 @@ from dataclasses import dataclass
 from typing import NamedTuple
 
 import numpy as np
-
-from planning.maps import GridMap
+from navexplain.planning.maps import GridMap
 
 __all__ = [
     "MOVES",

@@ -14,7 +14,7 @@ policy is proper there.
 Method: value iteration from the breadth-first distances to the destination, with each
 cell's self-loop (staying put, bumping into a wall) solved exactly. Small maps use
 vectorised Jacobi sweeps in NumPy; large maps (``KERNEL_MIN_CELLS``) use Gauss-Seidel
-sweeps in a compiled kernel (``planning.kernels``), in breadth-first order from the
+sweeps in a compiled kernel (``navexplain.planning.kernels``), in breadth-first order from the
 destination (forward sweeps). No transition matrix is built: the neighbour table
 of ``GridMDP`` is the model.
 
@@ -36,10 +36,10 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
-
-from planning.errors import PolicyError, UnreachableDestinationError
-from planning.mdp import Action, GridMDP, Objective, SlipKind
-from planning.statistics import converge, policy_values, slip_tables, use_kernel
+from navexplain.planning.errors import PolicyError, UnreachableDestinationError
+from navexplain.planning.iteration import converge, slip_tables, use_kernel
+from navexplain.planning.mdp import Action, GridMDP, Objective, SlipKind
+from navexplain.planning.statistics import policy_values
 
 __all__ = ["RESIDUAL_TOLERANCE", "TIE_TOLERANCE", "Plan", "evaluate_policy", "solve"]
 
@@ -207,7 +207,7 @@ def _kernel_iteration(mdp: GridMDP, weight: float,
     the cheapest deterministic costs (Dijkstra, entering a cell costs ``1 + w crowded``),
     both divided by the expected progress per step ``p_intended - p_back``.
     """
-    from planning import kernels
+    from navexplain.planning import kernels
 
     entry_cost = weight * mdp.crowded
     order = np.empty(mdp.num_cells, dtype=np.int64)

@@ -9,7 +9,7 @@ the destination solves
 
 ``c = 1`` gives E[steps] and ``c = crowded`` gives E[crowded entries]. Small problems are
 solved directly (dense LU); large ones by Gauss-Seidel sweeps in a compiled kernel
-(``planning.kernels``), ordered by how many intended moves lead each cell to the
+(``navexplain.planning.kernels``), ordered by how many intended moves lead each cell to the
 destination, until the residual ``r = max |T_pi x - x|`` is below a bound. Then the error
 is at most ``r * E[steps]`` in every cell (``x - x* = sum_t P^t (T_pi x - x)`` summed
 over the expected number of steps).
@@ -20,38 +20,24 @@ from __future__ import annotations
 from typing import NamedTuple
 
 import numpy as np
-
-from planning.errors import PolicyError
-from planning.mdp import MOVES, Action, GridMDP, SlipKind, TransitionModel
+from navexplain.planning.errors import PolicyError
+from navexplain.planning.iteration import converge, slip_tables, use_kernel
+from navexplain.planning.mdp import Action, GridMDP
 
 __all__ = [
-    "KERNEL_MIN_CELLS",
-    "SWEEPS_PER_CHECK",
     "RouteStatistics",
     "RouteStep",
-    "SlipTables",
-    "converge",
     "nominal_route",
     "policy_values",
     "reach_probability",
     "route_statistics",
-    "slip_tables",
-    "use_kernel",
 ]
 
-#: Maps with at least this many cells use the compiled kernels (Numba); smaller maps
-#: never import Numba, so they start fast.
-KERNEL_MIN_CELLS = 1024
 _DENSE_LIMIT = 1200  # states up to which a dense direct solve is the fastest exact method
 _RESIDUAL_TOLERANCE = 1e-10
-#: Compiled sweeps between two residual checks. A sweep's largest change can hover at
-#: round-off above a tight tolerance long after the residual is met (seen on open maps
-#: from 300x300), so the iteration never sweeps blind for long.
-SWEEPS_PER_CHECK = 64
 #: Reach probability on the kernel path drops masses below this; the dropped total is
 #: bounded and is at most ``steps * num_cells * _NEGLIGIBLE_MASS`` (far below 1e-15).
 _NEGLIGIBLE_MASS = 1e-30
-_SIDEWAYS = (SlipKind.INTENDED, SlipKind.LEFT, SlipKind.RIGHT, SlipKind.BACK)
 
 
 class RouteStep(NamedTuple):
@@ -68,34 +54,6 @@ class RouteStatistics(NamedTuple):
     expected_crowded: float
     nominal_steps: int
     nominal_crowded: int
-
-
-class SlipTables(NamedTuple):
-    """The slip model as arrays for the compiled kernels.
-
-    Attributes:
-        weights: ``(4, 4)``; ``weights[a, m]`` is the probability that intended move
-            ``a`` goes in direction ``m`` (both index ``MOVES``).
-        stay_probability: probability of staying put.
-    """
-
-    weights: np.ndarray
-    stay_probability: float
-
-
-def slip_tables(transition_model: TransitionModel) -> SlipTables:
-    """The ``SlipTables`` of a transition model (any success probability and weights)."""
-    weights = np.zeros((4, 4))
-    for move, action in enumerate(MOVES):
-        for slip in _SIDEWAYS:
-            weights[move, MOVES.index(slip.direction(action))] += transition_model.probability(
-                slip)
-    return SlipTables(weights, transition_model.probability(SlipKind.STAY))
-
-
-def use_kernel(mdp: GridMDP, kernel: bool | None) -> bool:
-    """Whether to use the compiled kernels: forced by ``kernel``, else by map size."""
-    return mdp.num_cells >= KERNEL_MIN_CELLS if kernel is None else bool(kernel)
 
 
 def nominal_route(mdp: GridMDP, policy: np.ndarray, start: int | None = None
@@ -208,7 +166,7 @@ def policy_values(mdp: GridMDP, policy: np.ndarray, entry_cost: np.ndarray,
 def _kernel_policy_values(mdp: GridMDP, policy: np.ndarray,
                           entry_cost: np.ndarray) -> np.ndarray:
     """``policy_values`` by compiled Gauss-Seidel sweeps, certified by the residual."""
-    from planning import kernels
+    from navexplain.planning import kernels
 
     tables = slip_tables(mdp.transition_model)
     proper = np.empty(mdp.num_cells, dtype=np.bool_)
@@ -247,37 +205,6 @@ def _kernel_policy_values(mdp: GridMDP, policy: np.ndarray,
     return values
 
 
-def converge(sweeps, residual, tolerance: float, patience: int = 8,
-             fall: float = 0.5) -> float:
-    """Sweep until ``residual()`` is at most ``tolerance``, checking every few sweeps.
-
-    Args:
-        sweeps: ``sweeps(change_tolerance, max_sweeps)`` runs Gauss-Seidel sweeps in place
-            until a sweep changes no value by ``change_tolerance`` or more, or
-            ``max_sweeps`` have run.
-        residual: the current Bellman residual (the certificate of the stopping rule).
-        tolerance: the residual to reach.
-        patience: give up after this many checks in a row without progress.
-        fall: progress means a residual below ``fall`` times the best so far (0.5: it
-            halved; 1.0: any new minimum).
-
-    Returns:
-        The last residual. It exceeds ``tolerance`` only when the iteration stalled (at
-        round-off, or in a cycle): callers then finish another way or report the
-        residual reached in their error bound.
-    """
-    change_tolerance, best, stalled = tolerance / 2, np.inf, 0
-    while True:
-        sweeps(change_tolerance, SWEEPS_PER_CHECK)
-        current = residual()
-        if current <= tolerance:
-            return current
-        best, stalled = (current, 0) if current < best * fall else (best, stalled + 1)
-        if stalled >= patience:
-            return current
-        change_tolerance /= 4
-
-
 def route_statistics(mdp: GridMDP, policy: np.ndarray, cell: int | None = None,
                      kernel: bool | None = None) -> RouteStatistics:
     """E[steps] and E[crowded entries] from ``cell`` (default: the start), and the nominal ones.
@@ -305,7 +232,7 @@ def reach_probability(mdp: GridMDP, policy: np.ndarray, steps: int,
         raise ValueError(f"steps must be non-negative, got {steps}")
     origin = mdp.start if cell is None else int(cell)
     if use_kernel(mdp, kernel):
-        from planning import kernels
+        from navexplain.planning import kernels
 
         tables = slip_tables(mdp.transition_model)
         arrived, _ = kernels.reach_within(

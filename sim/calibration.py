@@ -5,7 +5,7 @@ Method:
     free, so every outcome kind ends in a different cell). Each trial puts the robot at
     rest on a random open cell facing a random compass heading, picks a random move,
     draws its outcome from the transition model and lets the physics realise it
-    (``sim.slip``). The outcome kind is then read back from the cell the robot's pose
+    (``navexplain.sim.slip``). The outcome kind is then read back from the cell the robot's pose
     ended in. Observed counts ``O_k`` of the kinds ``k`` with model probability ``p_k > 0``
     are compared with the expected counts ``E_k = trials * p_k`` by Pearson's chi-square
     test:
@@ -26,12 +26,11 @@ from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
 
 import numpy as np
-
-from planning import MOVES, GridMap, GridMDP, SlipKind, TransitionModel, parse_map
-from planning.errors import NavexplainError
-from sim.execution import Simulation
-from sim.robot import TIME_STEP
-from sim.scene import action_heading, cell_center
+from navexplain.planning import MOVES, GridMap, GridMDP, SlipKind, TransitionModel, parse_map
+from navexplain.planning.errors import NavexplainError
+from navexplain.sim.execution import Simulation
+from navexplain.sim.robot import TIME_STEP
+from navexplain.sim.scene import action_heading, cell_center
 
 __all__ = [
     "ARENA",

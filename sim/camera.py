@@ -13,8 +13,7 @@ import math
 from dataclasses import dataclass
 
 import numpy as np
-
-from sim.scene import CELL_SIZE, OBSTACLE_HEIGHT, WALL_HEIGHT, WALL_THICKNESS, Scene
+from navexplain.sim.scene import CELL_SIZE, OBSTACLE_HEIGHT, WALL_HEIGHT, WALL_THICKNESS, Scene
 
 __all__ = ["FIELD_OF_VIEW_DEGREES", "MAX_VIEW_ASPECT", "MIN_VIEW_ASPECT", "TILT_DEGREES",
            "Camera", "cell_pixels", "frame_camera"]

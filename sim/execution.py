@@ -3,8 +3,8 @@
 The loop (the spec's "Execution in simulation"):
     The robot starts centred on the start cell, facing north. Each step it reads its cell
     from the simulated pose, takes the plan's action there, draws the step's outcome from
-    the MDP's transition model (``sim.slip.draw_transition``, one seeded NumPy generator
-    per run) and physically realises it (``sim.slip.realise``). The cell it ends in is
+    the MDP's transition model (``navexplain.sim.slip.draw_transition``, one seeded NumPy generator
+    per run) and physically realises it (``navexplain.sim.slip.realise``). The cell it ends in is
     read back from the pose, and the next step applies the policy in that cell. The run
     ends with ``stop`` at the destination, or after ``max_steps`` steps.
 
@@ -16,7 +16,7 @@ Determinism:
     after the physics, from recorded poses, so rendering cannot change the run.
 
 Outputs (``execute_plan``): ``trace.json``, ``narration.txt`` and ``run.gif``, each
-written atomically (``sim.output``).
+written atomically (``navexplain.sim.output``).
 """
 
 from __future__ import annotations
@@ -29,15 +29,14 @@ from pathlib import Path
 from typing import NamedTuple
 
 import numpy as np
-
-from explanation import ExecutedStep, Preference, narrate
-from explanation.corpus import blocker
-from planning import Action, GridMDP, Plan, SlipKind, Transition, nominal_route
-from sim.gif import DEFAULT_FPS, write_gif
-from sim.output import atomic_write_json, atomic_write_text
-from sim.robot import TIME_STEP, Pose, Robot, import_pybullet
-from sim.scene import Scene, build_scene, cell_center
-from sim.slip import StepOutcome, draw_transition, realise, realised_slip
+from navexplain.explanation import ExecutedStep, Preference, narrate
+from navexplain.explanation.corpus import blocker
+from navexplain.planning import Action, GridMDP, Plan, SlipKind, Transition, nominal_route
+from navexplain.sim.gif import DEFAULT_FPS, write_gif
+from navexplain.sim.output import atomic_write_json, atomic_write_text
+from navexplain.sim.robot import TIME_STEP, Pose, Robot, import_pybullet
+from navexplain.sim.scene import Scene, build_scene, cell_center
+from navexplain.sim.slip import StepOutcome, draw_transition, realise, realised_slip
 
 __all__ = [
     "FRAME_INTERVAL",
@@ -230,7 +229,7 @@ class Simulation:
 
         Raises:
             ValueError: when ``plan`` belongs to another MDP.
-            ControlError, RealisationError: on a simulation fault (see ``sim.slip``).
+            ControlError, RealisationError: on a simulation fault (see ``navexplain.sim.slip``).
         """
         if plan.mdp is not self.mdp:
             raise ValueError("the plan was made for another MDP than this simulation's; build "
@@ -388,7 +387,7 @@ def _captioned_frames(simulation: Simulation, plan: Plan, samples: Sequence[Fram
     the scene exactly as it was then. A frame's caption is the narration of the step it
     shows (blank where the preference selects no sentence for that step).
     """
-    from sim.render import Renderer
+    from navexplain.sim.render import Renderer
 
     route = [step.cell for step in nominal_route(plan.mdp, plan.policy)]
     title = f"{plan.mdp.grid_map.name or 'grid'} map: {plan.objective.phrase}"

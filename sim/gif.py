@@ -24,9 +24,8 @@ from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
+from navexplain.sim.output import atomic_write_bytes
 from PIL import Image
-
-from sim.output import atomic_write_bytes
 
 __all__ = ["DEFAULT_FPS", "DEFAULT_HOLD_SECONDS", "RESERVED_COLOURS", "GifSummary",
            "encode_gif", "write_gif"]

@@ -6,7 +6,7 @@ and a caption band with the current narration sentence.
 Frame layout, top to bottom, all ``width`` pixels wide:
     header: the title on the left, the step label (e.g. "step 3 of 9") on the right;
     map view: ``pybullet.getCameraImage`` with the CPU renderer (``ER_TINY_RENDERER``, no
-    display, no GPU) from a camera tilted ``sim.camera.TILT_DEGREES`` off vertical, looking north,
+    display, no GPU) from a camera tilted ``camera.TILT_DEGREES`` off vertical, looking north,
     framing the whole map and its border;
     legend: the colours of the corridor, crowded passage, start / destination, landmark,
     obstacle, planned route and trail;
@@ -33,11 +33,10 @@ import itertools
 from collections.abc import Sequence
 
 import numpy as np
+from navexplain.planning import CellKind
+from navexplain.sim.camera import cell_pixels, frame_camera
+from navexplain.sim.scene import COLOURS, OBSTACLE_HEIGHT, Scene, add_floor_mesh, star_outline
 from PIL import Image, ImageDraw, ImageFont
-
-from planning import CellKind
-from sim.camera import cell_pixels, frame_camera
-from sim.scene import COLOURS, OBSTACLE_HEIGHT, Scene, add_floor_mesh, star_outline
 
 __all__ = ["CAPTION_LINES", "ROUTE", "TRAIL", "Renderer", "route_mesh", "wrap_text"]
 
@@ -115,7 +114,7 @@ def route_mesh(scene: Scene, route_cells: Sequence[int], width: float = _ROUTE_W
     half its width at both ends (so corners close), plus a triangle of ``arrow_size``
     metres at its midpoint pointing from ``a`` to ``b`` (none when ``arrow_size`` is 0).
     Repeated cells are skipped. Returns ``(vertices, triangles)`` for
-    ``sim.scene.add_floor_mesh``.
+    ``navexplain.sim.scene.add_floor_mesh``.
     """
     centres = np.array([scene.cell_center(cell) for cell in route_cells], dtype=float)
     if len(centres):
@@ -174,7 +173,7 @@ class Renderer:
         """Prepare the camera, the route geometry and the cached parts of every frame.
 
         Args:
-            scene: the built scene (``sim.scene.build_scene``); its client must be alive.
+            scene: the built scene (``navexplain.sim.scene.build_scene``); its client must be alive.
             route_cells: the planned (nominal) route's cells, start first.
             width: frame width in pixels (160 or more); the height follows the map's shape.
             title: the header's text; default ``"<map name> map"``.

@@ -18,7 +18,7 @@ Controllers (all closed loop on the simulated base pose, re-read every tick):
 
 The pose is the base link's frame (its centre of mass, see ``assets/robot/diffbot.urdf``):
 ``x, y`` in metres and ``yaw`` in radians, 0 facing east, counter-clockwise positive
-(the convention of ``sim.scene``).
+(the convention of ``navexplain.sim.scene``).
 """
 
 from __future__ import annotations
@@ -29,7 +29,7 @@ import sys
 from collections.abc import Callable, Sequence
 from typing import NamedTuple
 
-from assets import asset_path
+from navexplain.assets import asset_path
 
 __all__ = [
     "AXLE_HEIGHT",

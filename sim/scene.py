@@ -34,8 +34,7 @@ from dataclasses import dataclass
 from types import MappingProxyType
 
 import numpy as np
-
-from planning import Action, CellKind, GridMap
+from navexplain.planning import Action, CellKind, GridMap
 
 __all__ = [
     "CELL_SIZE",

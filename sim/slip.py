@@ -27,10 +27,9 @@ import math
 from typing import NamedTuple
 
 import numpy as np
-
-from planning import Action, GridMDP, SlipKind, Transition
-from sim.robot import BODY_RADIUS, Robot
-from sim.scene import CELL_SIZE, action_heading, cell_center
+from navexplain.planning import Action, GridMDP, SlipKind, Transition
+from navexplain.sim.robot import BODY_RADIUS, Robot
+from navexplain.sim.scene import CELL_SIZE, action_heading, cell_center
 
 __all__ = [
     "BUMP_REACH",
@@ -98,7 +97,7 @@ def realise(robot: Robot, mdp: GridMDP, cell: int, action: Action,
     in the outcome cell, at rest, facing the direction it last drove in.
 
     Raises:
-        ControlError: when a controller does not converge (from ``sim.robot``).
+        ControlError: when a controller does not converge (from ``navexplain.sim.robot``).
     """
     if action is Action.STOP:
         robot.hold(STOP_DURATION)

@@ -2,7 +2,7 @@
 
 Each command runs in its own child process (``os.fork``), in its own working folder, with
 its standard input, output and error redirected to files at the descriptor level, and
-exits with ``sim.cli.main``'s exit code: the same process-level behaviour as
+exits with ``navexplain.sim.cli.main``'s exit code: the same process-level behaviour as
 ``python -m sim ...`` (exit code, bytes on stderr, files left), without paying the
 interpreter and NumPy start-up (about 0.25 s) for each of dozens of commands. Anything
 escaping ``main`` is printed as a traceback, which the callers' tests reject.
@@ -21,7 +21,7 @@ import sys
 import traceback
 from pathlib import Path
 
-import sim.cli
+import navexplain.sim.cli
 
 
 def _child(argv: list[str], cwd: str, outputs: Path) -> None:
@@ -36,7 +36,7 @@ def _child(argv: list[str], cwd: str, outputs: Path) -> None:
     sys.stderr = open(2, "w", closefd=False)  # noqa: SIM115
     code = 70
     try:
-        code = sim.cli.main(argv)
+        code = navexplain.sim.cli.main(argv)
     except SystemExit as exit_request:  # argparse's usage errors
         code = exit_request.code if isinstance(exit_request.code, int) else 1
     except BaseException:
@@ -49,7 +49,7 @@ def _child(argv: list[str], cwd: str, outputs: Path) -> None:
 
 def run_all(commands: list[dict], scratch: Path) -> list[dict]:
     """Run each command in a forked child, one after another; their results in order."""
-    sim.cli.build_parser()  # import every command module before forking
+    navexplain.sim.cli.build_parser()  # import every command module before forking
     results = []
     for index, command in enumerate(commands):
         outputs = scratch / str(index)

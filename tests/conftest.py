@@ -1,8 +1,7 @@
 """Shared fixtures: the paper map, its MDP and plans."""
 
 import pytest
-
-from planning import GridMDP, Objective, load_map, solve
+from navexplain.planning import GridMDP, Objective, load_map, solve
 
 
 @pytest.fixture(scope="session")

@@ -268,7 +268,7 @@ def _set_up(case: Case, folder: Path) -> dict[str, bytes]:
 
 def _fresh_process(case: Case, folder: Path) -> subprocess.CompletedProcess:
     """``python -m sim ARGS`` in a new interpreter, in the case's folder."""
-    return subprocess.run([sys.executable, "-m", "sim", *case.argv], cwd=folder,
+    return subprocess.run([sys.executable, "-m", "navexplain", *case.argv], cwd=folder,
                           capture_output=True, text=True, errors="replace", timeout=120,
                           stdin=subprocess.DEVNULL, env={**os.environ, "PYTHONPATH": str(ROOT)})
 
@@ -281,7 +281,8 @@ def outcomes(tmp_path_factory) -> dict[str, Outcome]:
     before = {case.name: _set_up(case, root / case.name) for case in CASES}
     scratch = tmp_path_factory.mktemp("bad-input-outputs")
     commands = [{"argv": list(case.argv), "cwd": str(root / case.name)} for case in CASES]
-    runner = subprocess.run([sys.executable, "-m", "tests.cli_forks", str(scratch)], cwd=ROOT,
+    forks = Path(__file__).parent / "cli_forks.py"
+    runner = subprocess.run([sys.executable, str(forks), str(scratch)], cwd=ROOT,
                             input=json.dumps(commands), capture_output=True, text=True,
                             timeout=300)
     assert runner.returncode == 0, runner.stderr
@@ -320,7 +321,7 @@ def test_a_huge_map_file_is_refused_before_reading(tmp_path):
     huge = tmp_path / "huge.toml"
     with huge.open("wb") as stream:  # sparse: 65 MB on paper, no disk used
         stream.truncate(65 * 2**20)
-    result = subprocess.run([sys.executable, "-m", "sim", "plan", str(huge)],
+    result = subprocess.run([sys.executable, "-m", "navexplain", "plan", str(huge)],
                             capture_output=True, text=True, timeout=60)
     assert result.returncode == 2
     assert result.stderr == (f"navexplain: error: {huge}: the file is 65 MB; maps are limited "
@@ -328,7 +329,7 @@ def test_a_huge_map_file_is_refused_before_reading(tmp_path):
 
 
 def test_chat_input_that_is_not_utf8_is_not_understood_rather_than_a_crash(tmp_path):
-    result = subprocess.run([sys.executable, "-m", "sim", "chat", "paper", "--out",
+    result = subprocess.run([sys.executable, "-m", "navexplain", "chat", "paper", "--out",
                              str(tmp_path / "run")], input=b"\xff\xfe safest\n",
                             capture_output=True, timeout=60,
                             env={**os.environ, "PYTHONIOENCODING": "utf-8:strict"})
@@ -343,7 +344,7 @@ def test_chat_input_that_is_not_utf8_is_not_understood_rather_than_a_crash(tmp_p
 def test_a_pipe_is_refused_not_read_for_ever(tmp_path, command):
     pipe = tmp_path / "pipe"
     os.mkfifo(pipe)
-    result = subprocess.run([sys.executable, "-m", "sim", command, str(pipe)],
+    result = subprocess.run([sys.executable, "-m", "navexplain", command, str(pipe)],
                             capture_output=True, text=True, timeout=60)
     assert result.returncode == 2
     assert result.stderr.startswith(f"navexplain: error: {pipe}: ")
@@ -352,7 +353,7 @@ def test_a_pipe_is_refused_not_read_for_ever(tmp_path, command):
 
 
 def test_an_unreadable_map_file_is_one_line():
-    result = subprocess.run([sys.executable, "-m", "sim", "plan", "/proc/self/mem"],
+    result = subprocess.run([sys.executable, "-m", "navexplain", "plan", "/proc/self/mem"],
                             capture_output=True, text=True, timeout=60)
     assert result.returncode == 2
     assert result.stderr == ("navexplain: error: /proc/self/mem: cannot read the file: "
@@ -376,7 +377,7 @@ def test_an_unreadable_map_file_is_one_line():
 def test_odd_but_valid_maps_work(tmp_path, layout, arguments, expected):
     (tmp_path / "m.toml").write_text(_layout(*layout), encoding="utf-8")
     command, *flags = arguments
-    result = subprocess.run([sys.executable, "-m", "sim", command, "m.toml", *flags],
+    result = subprocess.run([sys.executable, "-m", "navexplain", command, "m.toml", *flags],
                             cwd=tmp_path, capture_output=True, text=True, timeout=60,
                             env={**os.environ, "PYTHONPATH": str(ROOT)})
     assert result.returncode == 0, result.stderr

@@ -20,11 +20,11 @@ from pathlib import Path
 import pytest
 from hypothesis import HealthCheck, event, given, settings
 from hypothesis import strategies as st
-
-from assets import asset_path
-from planning import MapError, NavexplainError, format_map, parse_map
-from planning.maps import read_map_bytes
-from sim.session_file import load_session_file, play
+from navexplain.assets import asset_path
+from navexplain.explanation.dialogue.session_file import load_session_file, play
+from navexplain.planning import MapError, NavexplainError, format_map, parse_map
+from navexplain.planning.maps import read_map_bytes
+from navexplain.sim.cli.terminal import turn_printer
 
 FUZZ = settings(derandomize=True, max_examples=300, deadline=None,
                 suppress_health_check=[HealthCheck.too_slow])
@@ -137,7 +137,7 @@ def _load_and_play_or_navexplain_error(data: bytes, scratch: Path) -> None:
     try:
         session_file = load_session_file(path)
         terminal = io.TextIOWrapper(io.BytesIO(), encoding="utf-8")  # strict, as a terminal
-        play(session_file, terminal)
+        play(session_file, turn_printer(terminal))
         event("session played")
     except NavexplainError as error:
         event(f"session error: {str(error).removeprefix(str(path) + ': ').split(':')[0][:30]}")

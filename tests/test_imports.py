@@ -13,7 +13,7 @@ assert 'pybullet' not in [m for m in sys.modules if sys.modules[m] is not None]
 """
 
 
-@pytest.mark.parametrize("package", ["planning", "explanation"])
+@pytest.mark.parametrize("package", ["navexplain.planning", "navexplain.explanation"])
 def test_package_imports_without_pybullet(package):
     result = subprocess.run([sys.executable, "-c", CHECK.format(package=package)],
                             capture_output=True, text=True)
@@ -21,14 +21,15 @@ def test_package_imports_without_pybullet(package):
 
 
 def test_planning_imports_no_other_navexplain_package():
-    code = ("import sys, planning; bad = [m for m in sys.modules if m.split('.')[0] in "
-            "('explanation', 'sim')]; print(bad); assert not bad")
+    code = ("import sys, navexplain.planning; bad = [m for m in sys.modules if "
+            "m.split('.')[:2] in (['navexplain', 'explanation'], ['navexplain', 'sim'])]; "
+            "print(bad); assert not bad")
     result = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True)
     assert result.returncode == 0, result.stdout + result.stderr
 
 
 def test_cli_start_does_not_import_pybullet():
-    code = ("import sys; from sim.cli import build_parser; build_parser(); "
+    code = ("import sys; from navexplain.sim.cli import build_parser; build_parser(); "
             "assert 'pybullet' not in sys.modules and 'numba' not in sys.modules")
     result = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True)
     assert result.returncode == 0, result.stderr

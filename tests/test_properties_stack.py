@@ -21,14 +21,13 @@ from __future__ import annotations
 import pytest
 from hypothesis import HealthCheck, event, given, settings
 from hypothesis import strategies as st
-
-from explanation import Corpus, Coverage, Preference, Specificity, explain
-from explanation.conflicts import ConflictKind, classify_conflict
-from explanation.phrases import phrase_book
-from explanation.preference import resolve_place
-from explanation.session import Session
-from explanation.transcript import Role
-from planning import (
+from navexplain.explanation import Corpus, Coverage, Preference, Specificity, explain
+from navexplain.explanation.dialogue.conflicts import ConflictKind, classify_conflict
+from navexplain.explanation.dialogue.session import Session
+from navexplain.explanation.dialogue.transcript import Role
+from navexplain.explanation.phrases import phrase_book
+from navexplain.explanation.preference import resolve_place
+from navexplain.planning import (
     GridMDP,
     Objective,
     UnreachableDestinationError,
@@ -36,6 +35,7 @@ from planning import (
     nominal_route,
     solve,
 )
+
 from tests.planning.test_properties import grid_maps
 
 PROPERTY = settings(derandomize=True, max_examples=100, deadline=None,
@@ -239,7 +239,7 @@ def test_an_executed_trace_on_the_paper_map_is_consistent():
 
 
 def _check_trace(plan, seed: int) -> None:
-    from sim.execution import execute_plan
+    from navexplain.sim.execution import execute_plan
 
     mdp, grid_map = plan.mdp, plan.mdp.grid_map
     result = execute_plan(plan, Preference(objective=plan.objective), None, seed, gif=False,

@@ -116,7 +116,7 @@ def run_sections(names: Iterable[str], options: BenchOptions, as_json: bool,
         "sections": [],
     }
     for name in names:
-        module = importlib.import_module(f"sim.bench.{name}")
+        module = importlib.import_module(f"navexplain.sim.bench.{name}")
         section = {"name": name, "title": module.TITLE, "rows": []}
         document["sections"].append(section)
         if not as_json:

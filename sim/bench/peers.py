@@ -31,9 +31,8 @@ import warnings
 from collections.abc import Iterator
 
 import numpy as np
-
-from planning import GridMDP, Plan
-from sim.bench import BenchOptions, Row
+from navexplain.planning import GridMDP, Plan
+from navexplain.sim.bench import BenchOptions, Row
 
 __all__ = ["MDPTOOLBOX_MAX_SIZE", "availability", "compare"]
 

@@ -6,7 +6,7 @@ corner, the start the free cell nearest the top-left corner that can reach it.
 
 Measured: plan time = ``GridMDP(map)`` + ``solve(mdp, objective)``, the fastest of a few
 runs inside this warm process (the compiled kernels are warmed up first), and the peak
-memory of one more run by ``tracemalloc``. The peers (``sim.bench.peers``) plan the same
+memory of one more run by ``tracemalloc``. The peers (``navexplain.sim.bench.peers``) plan the same
 MDP; their chosen moves are checked against our Q-values.
 """
 
@@ -17,9 +17,8 @@ import tracemalloc
 from collections.abc import Iterator
 
 import numpy as np
-
-from planning import CellKind, GridMap, GridMDP, Objective, solve
-from sim.bench import BenchOptions, Row, verdict
+from navexplain.planning import CellKind, GridMap, GridMDP, Objective, solve
+from navexplain.sim.bench import BenchOptions, Row, verdict
 
 __all__ = ["GOALS", "MEMORY_GOAL_MIB", "TITLE", "plan_once", "random_map", "rows"]
 
@@ -102,7 +101,7 @@ def rows(options: BenchOptions) -> Iterator[Row]:
     yield Row("warm-up", "12x12", time.perf_counter() - started,
               note="import and compile (or load cached) Numba kernels, once per process")
     if options.peers:
-        from sim.bench import peers
+        from navexplain.sim.bench import peers
 
         yield from peers.availability()
     for size in options.sizes:

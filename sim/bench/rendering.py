@@ -22,7 +22,7 @@ import time
 from collections.abc import Iterator
 from pathlib import Path
 
-from sim.bench import BenchOptions, Row, verdict
+from navexplain.sim.bench import BenchOptions, Row, verdict
 
 __all__ = ["DEMO_GOAL_SECONDS", "DEMO_RATIO_GOAL", "SCENE_GOAL_SECONDS", "TITLE", "WIDTH",
            "rows"]
@@ -44,8 +44,7 @@ _FRAMES_PER_STEP = 8
 def rows(options: BenchOptions) -> Iterator[Row]:
     """Rows: camera image, composition, GIF, 50x50 scene, then the demo against its floor."""
     import pybullet as p
-
-    from sim.execution import FRAME_INTERVAL
+    from navexplain.sim.execution import FRAME_INTERVAL
 
     frames = options.repeat or _FRAMES
     client = p.connect(p.DIRECT)
@@ -91,11 +90,10 @@ def _paper_renderer(client: int):
     Returns ``(renderer, robot body id, the route's cell centres)``.
     """
     import pybullet as p
-
-    from assets import asset_path
-    from planning import GridMDP, Objective, load_map, nominal_route, solve
-    from sim.render import Renderer
-    from sim.scene import build_scene, cell_center
+    from navexplain.assets import asset_path
+    from navexplain.planning import GridMDP, Objective, load_map, nominal_route, solve
+    from navexplain.sim.render import Renderer
+    from navexplain.sim.scene import build_scene, cell_center
 
     grid_map = load_map("paper")
     plan = solve(GridMDP(grid_map), Objective.SHORTEST)
@@ -110,7 +108,7 @@ def _paper_renderer(client: int):
 
 def _gif_row(frames: list, fps: float) -> Row:
     """Encoding and atomically writing ``frames`` as a GIF."""
-    from sim.gif import write_gif
+    from navexplain.sim.gif import write_gif
 
     with tempfile.TemporaryDirectory() as folder:
         began = time.perf_counter()
@@ -125,9 +123,8 @@ def _scene_row() -> Row:
     """Building the scene of a 50x50 map with 15 % obstacles."""
     import numpy as np
     import pybullet as p
-
-    from planning import parse_map
-    from sim.scene import build_scene
+    from navexplain.planning import parse_map
+    from navexplain.sim.scene import build_scene
 
     generator = np.random.default_rng(0)
     symbols = generator.choice(list(".x#"), size=(50, 50), p=[0.75, 0.10, 0.15])
@@ -155,13 +152,12 @@ def _demo_rows(frame_interval: float) -> Iterator[Row]:
     robot, in this process.
     """
     import pybullet as p
+    from navexplain.sim.gif import DEFAULT_HOLD_SECONDS
     from PIL import Image
-
-    from sim.gif import DEFAULT_HOLD_SECONDS
 
     with tempfile.TemporaryDirectory() as folder:
         began = time.perf_counter()
-        completed = subprocess.run([sys.executable, "-m", "sim", "demo", "--out", folder],
+        completed = subprocess.run([sys.executable, "-m", "navexplain", "demo", "--out", folder],
                                    capture_output=True, text=True, check=False)
         wall = time.perf_counter() - began
         gif_path = Path(folder) / "run.gif"

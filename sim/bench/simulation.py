@@ -11,7 +11,7 @@ from __future__ import annotations
 
 from collections.abc import Iterator
 
-from sim.bench import BenchOptions, Row, verdict
+from navexplain.sim.bench import BenchOptions, Row, verdict
 
 __all__ = ["CALIBRATION_GOAL_SECONDS", "CALIBRATION_TRIALS", "SPEED_UP_GOAL", "TITLE", "rows"]
 
@@ -29,10 +29,10 @@ _RUNS = 3
 
 def rows(options: BenchOptions) -> Iterator[Row]:
     """One row per executed map (all its runs together), then the calibration row."""
-    from explanation import Preference
-    from planning import GridMDP, Objective, UnknownMapError, load_map, solve
-    from sim.calibration import calibrate
-    from sim.execution import execute_plan
+    from navexplain.explanation import Preference
+    from navexplain.planning import GridMDP, Objective, UnknownMapError, load_map, solve
+    from navexplain.sim.calibration import calibrate
+    from navexplain.sim.execution import execute_plan
 
     runs = options.repeat or _RUNS
     for name in _MAPS:

@@ -2,8 +2,7 @@ import itertools
 import re
 
 import pytest
-
-from explanation import (
+from navexplain.explanation import (
     Corpus,
     Coverage,
     Preference,
@@ -13,7 +12,14 @@ from explanation import (
     explain,
     find_states,
 )
-from planning import GridMDP, Objective, bundled_map_names, load_map, nominal_route, solve
+from navexplain.planning import (
+    GridMDP,
+    Objective,
+    bundled_map_names,
+    load_map,
+    nominal_route,
+    solve,
+)
 
 PAPER_SEGMENT = [
     "The robot moves east in grid 12.",

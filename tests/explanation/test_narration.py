@@ -1,9 +1,8 @@
 import itertools
 
 import pytest
-
-from explanation import Corpus, ExecutedStep, Preference, PreferenceError, narrate
-from planning import Action, GridMDP, Objective, SlipKind, load_map, solve
+from navexplain.explanation import Corpus, ExecutedStep, Preference, PreferenceError, narrate
+from navexplain.planning import Action, GridMDP, Objective, SlipKind, load_map, solve
 
 # A synthetic run of the shortest plan on the paper map with every kind of slip:
 # (cell, action, slip); the outcome is where the MDP's move takes it.

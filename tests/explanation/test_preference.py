@@ -1,9 +1,15 @@
 import pytest
 from hypothesis import given
 from hypothesis import strategies as st
-
-from explanation import Corpus, Locality, LocalityKind, Preference, PreferenceError, Specificity
-from planning import Objective, load_map
+from navexplain.explanation import (
+    Corpus,
+    Locality,
+    LocalityKind,
+    Preference,
+    PreferenceError,
+    Specificity,
+)
+from navexplain.planning import Objective, load_map
 
 
 @pytest.fixture(scope="module")

@@ -1,8 +1,7 @@
 import json
 
 import pytest
-
-from explanation import (
+from navexplain.explanation import (
     Corpus,
     Preference,
     QuestionError,
@@ -11,10 +10,10 @@ from explanation import (
     explain,
     questions,
 )
-from explanation.answers import amount
-from explanation.corpus import base_form
-from explanation.phrases import phrase_book
-from planning import (
+from navexplain.explanation.answers import amount
+from navexplain.explanation.corpus import base_form
+from navexplain.explanation.phrases import phrase_book
+from navexplain.planning import (
     MOVES,
     GridMDP,
     Objective,

@@ -3,16 +3,15 @@
 import pytest
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
-
-from explanation import Preference
-from explanation.conflicts import (
+from navexplain.explanation import Preference
+from navexplain.explanation.dialogue.conflicts import (
     ConflictKind,
     PlanConflictKind,
     classify_conflict,
     plan_conflicts,
 )
-from explanation.session import Role, Session, SessionError, State
-from planning import GridMDP, Objective, load_map, solve
+from navexplain.explanation.dialogue.session import Role, Session, SessionError, State
+from navexplain.planning import GridMDP, Objective, load_map, solve
 
 PAPER_EXAMPLE = {"objective": "shortest", "locality": "segment:landmark-destination",
                  "specificity": "all", "corpus": "concrete"}
@@ -21,7 +20,7 @@ SAFEST_ROUTE = (20, 21, 22, 17, 12, 11, 6, 1, 2, 3, 4)
 
 
 def route(plan):
-    from explanation.conflicts import route_cells
+    from navexplain.explanation.dialogue.conflicts import route_cells
 
     return route_cells(plan)
 

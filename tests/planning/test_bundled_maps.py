@@ -10,8 +10,7 @@ import itertools
 import math
 
 import pytest
-
-from planning import (
+from navexplain.planning import (
     CellKind,
     GridMDP,
     Objective,

@@ -2,11 +2,10 @@
 
 import re
 
+import navexplain.planning.maps
 import numpy as np
 import pytest
-
-import planning.maps
-from planning import (
+from navexplain.planning import (
     CellKind,
     GridMap,
     MapError,
@@ -234,7 +233,7 @@ def test_folder_is_not_a_map(tmp_path):
 
 
 def test_oversized_file_is_refused(tmp_path, monkeypatch):
-    monkeypatch.setattr(planning.maps, "MAX_MAP_BYTES", 2**20)
+    monkeypatch.setattr(navexplain.planning.maps, "MAX_MAP_BYTES", 2**20)
     path = write(tmp_path, "huge.toml", b"#" * (3 * 2**20))
     with pytest.raises(MapError, match=re.escape(f"{path}: the file is 3 MB; maps are limited "
                                                  "to 1 MB")):

@@ -2,8 +2,7 @@
 
 import numpy as np
 import pytest
-
-from planning import (
+from navexplain.planning import (
     Action,
     GridMDP,
     Objective,

@@ -11,8 +11,7 @@ import numpy as np
 import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
-
-from planning import (
+from navexplain.planning import (
     MOVES,
     Action,
     CellKind,
@@ -29,7 +28,7 @@ from planning import (
     route_statistics,
     solve,
 )
-from planning.grid import CELL_ID_LIKE
+from navexplain.planning.grid import CELL_ID_LIKE
 
 # Seeded and bounded: the same examples on every run, well inside the time budget.
 PROPERTY = settings(derandomize=True, max_examples=60, deadline=None)

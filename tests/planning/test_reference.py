@@ -1,8 +1,7 @@
 """The spec's reference table for the paper map: the acceptance test of the model."""
 
 import pytest
-
-from planning import Objective, nominal_route, route_statistics, solve
+from navexplain.planning import Objective, nominal_route, route_statistics, solve
 
 REFERENCE = {
     Objective.SHORTEST: ("20E 21E 22N 17N 12E 13N 8E 9N 4stop", 10.613, 1.540),

@@ -22,8 +22,7 @@ import numpy as np
 import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
-
-from planning import (
+from navexplain.planning import (
     Action,
     CellKind,
     GridMap,
@@ -37,8 +36,8 @@ from planning import (
     route_statistics,
     solve,
 )
-from planning.solver import RESIDUAL_TOLERANCE
-from sim.bench.planning import random_map
+from navexplain.planning.solver import RESIDUAL_TOLERANCE
+from navexplain.sim.bench.planning import random_map
 
 BACKENDS = pytest.mark.parametrize("kernel", [False, True], ids=["numpy", "kernel"])
 

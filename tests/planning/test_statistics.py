@@ -15,8 +15,7 @@ import itertools
 
 import numpy as np
 import pytest
-
-from planning import (
+from navexplain.planning import (
     Action,
     GridMDP,
     Objective,
@@ -29,7 +28,7 @@ from planning import (
     route_statistics,
     solve,
 )
-from sim.bench.planning import random_map
+from navexplain.sim.bench.planning import random_map
 
 BACKENDS = pytest.mark.parametrize("kernel", [False, True], ids=["numpy", "kernel"])
 EAST, WEST, STOP = int(Action.EAST), int(Action.WEST), int(Action.STOP)

@@ -4,11 +4,11 @@ import json
 import subprocess
 import sys
 
-from sim.bench import SECTIONS, Row, format_row
+from navexplain.sim.bench import SECTIONS, Row, format_row
 
 
 def run_bench(*arguments):
-    return subprocess.run([sys.executable, "-m", "sim", "bench", *arguments],
+    return subprocess.run([sys.executable, "-m", "navexplain", "bench", *arguments],
                           capture_output=True, text=True, timeout=120, check=False)
 
 

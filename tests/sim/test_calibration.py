@@ -6,9 +6,8 @@ import subprocess
 import sys
 
 import pytest
-
-from planning import GridMDP, SlipKind, TransitionModel, parse_map
-from sim.calibration import (
+from navexplain.planning import GridMDP, SlipKind, TransitionModel, parse_map
+from navexplain.sim.calibration import (
     ARENA,
     CalibrationError,
     calibrate,
@@ -17,7 +16,7 @@ from sim.calibration import (
     open_cells,
     regularized_upper_gamma,
 )
-from sim.commands.calibrate import TransitionModelError, parse_model
+from navexplain.sim.cli.commands.calibrate import TransitionModelError, parse_model
 
 
 @pytest.mark.parametrize("statistic", [0.01, 0.5, 1.0, 3.0, 7.5, 20.0, 60.0])
@@ -105,7 +104,8 @@ def test_parse_model():
 
 def test_calibrate_command_json():
     completed = subprocess.run(
-        [sys.executable, "-m", "sim", "calibrate", "--trials", "40", "--seed", "3", "--json"],
+        [sys.executable, "-m", "navexplain", "calibrate", "--trials", "40", "--seed", "3",
+         "--json"],
         capture_output=True, text=True, timeout=120, check=False)
     assert completed.returncode == 0, completed.stderr
     document = json.loads(completed.stdout)
@@ -118,7 +118,7 @@ def test_calibrate_command_json():
 
 def test_calibrate_command_rejects_a_bad_split():
     completed = subprocess.run(
-        [sys.executable, "-m", "sim", "calibrate", "--split", "1:x:1:1"],
+        [sys.executable, "-m", "navexplain", "calibrate", "--split", "1:x:1:1"],
         capture_output=True, text=True, timeout=60, check=False)
     assert completed.returncode == 2
     assert completed.stderr.strip().endswith("--split: expected four numbers STAY:LEFT:RIGHT:"

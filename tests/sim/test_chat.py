@@ -10,8 +10,7 @@ import sys
 import time
 
 import pytest
-
-from sim.cli import main
+from navexplain.sim.cli import main
 
 pytestmark = pytest.mark.skipif(sys.platform == "win32", reason="pseudo-terminals are POSIX")
 
@@ -19,7 +18,7 @@ NOT_FINALIZED = "nothing was finalized, executed or written\n"
 
 
 def chat(stdin, *arguments, cwd=None):
-    return subprocess.run([sys.executable, "-m", "sim", "chat", *arguments], input=stdin,
+    return subprocess.run([sys.executable, "-m", "navexplain", "chat", *arguments], input=stdin,
                           capture_output=True, text=True, timeout=60, cwd=cwd)
 
 
@@ -115,7 +114,7 @@ class Terminal:
     def __init__(self, *arguments):
         self.pid, self.fd = pty.fork()
         if self.pid == 0:  # the child: the chat, with the pty as its terminal
-            os.execv(sys.executable, [sys.executable, "-m", "sim", "chat", *arguments])
+            os.execv(sys.executable, [sys.executable, "-m", "navexplain", "chat", *arguments])
         self.seen = ""
 
     def expect(self, text, timeout=30.0):

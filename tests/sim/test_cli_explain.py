@@ -6,7 +6,7 @@ import pytest
 
 
 def navexplain(*arguments):
-    return subprocess.run([sys.executable, "-m", "sim", *arguments], capture_output=True,
+    return subprocess.run([sys.executable, "-m", "navexplain", *arguments], capture_output=True,
                           text=True, timeout=60, check=False)
 
 

@@ -11,7 +11,7 @@ LEGEND = ("legend: . corridor  x crowded  # obstacle  S start  D destination  L 
 
 
 def navexplain(*arguments, cwd=None):
-    return subprocess.run([sys.executable, "-m", "sim", *map(str, arguments)],
+    return subprocess.run([sys.executable, "-m", "navexplain", *map(str, arguments)],
                           capture_output=True, text=True, timeout=60, cwd=cwd, check=False)
 
 

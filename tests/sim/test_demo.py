@@ -4,11 +4,11 @@ import json
 import subprocess
 import sys
 
-from sim.cli import main
+from navexplain.sim.cli import main
 
 
 def test_the_demo_plays_the_paper_example_and_executes(tmp_path):
-    completed = subprocess.run([sys.executable, "-m", "sim", "demo", "--out", str(tmp_path),
+    completed = subprocess.run([sys.executable, "-m", "navexplain", "demo", "--out", str(tmp_path),
                                 "--no-gif"], capture_output=True, text=True, timeout=120)
     assert completed.returncode == 0, completed.stderr
     out = completed.stdout

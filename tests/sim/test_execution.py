@@ -6,11 +6,10 @@ import subprocess
 import sys
 
 import pytest
-
-from explanation import Preference, narrate
-from planning import Action, SlipKind
-from sim.execution import execute_plan
-from sim.scene import cell_center
+from navexplain.explanation import Preference, narrate
+from navexplain.planning import Action, SlipKind
+from navexplain.sim.execution import execute_plan
+from navexplain.sim.scene import cell_center
 
 SEED = 7  # this seed's run slips: a bump in 21, a bump in 12, wheel spin in 13
 
@@ -127,7 +126,7 @@ def test_a_negative_seed_is_refused(shortest_plan):
 
 
 def test_execute_command(tmp_path):
-    command = [sys.executable, "-m", "sim", "execute", "paper", "--seed", str(SEED),
+    command = [sys.executable, "-m", "navexplain", "execute", "paper", "--seed", str(SEED),
                "--no-gif", "--out", str(tmp_path), "--json"]
     completed = subprocess.run(command, capture_output=True, text=True, timeout=120,
                                check=False)
@@ -175,8 +174,8 @@ def test_gif_decodes_with_the_frames_and_captions_of_the_run(shortest_plan, tmp_
 
 
 def test_a_plan_runs_only_in_the_simulation_of_its_mdp(shortest_plan, paper_map):
-    from planning import GridMDP
-    from sim.execution import Simulation
+    from navexplain.planning import GridMDP
+    from navexplain.sim.execution import Simulation
 
     with Simulation(GridMDP(paper_map)) as simulation, pytest.raises(
             ValueError, match="the plan was made for another MDP than this simulation's"):

@@ -3,9 +3,8 @@ import os
 import imageio.v3 as iio
 import numpy as np
 import pytest
+from navexplain.sim.gif import encode_gif, write_gif
 from PIL import Image
-
-from sim.gif import encode_gif, write_gif
 
 
 def flat_frames(colours, size=(40, 64)):
@@ -74,10 +73,9 @@ def test_many_colours_keep_the_frequent_ones_exact():
 
 def test_rendered_frames_stay_within_a_small_colour_error(tmp_path):
     import pybullet as p
-
-    from planning import load_map
-    from sim.render import Renderer
-    from sim.scene import build_scene
+    from navexplain.planning import load_map
+    from navexplain.sim.render import Renderer
+    from navexplain.sim.scene import build_scene
 
     client = p.connect(p.DIRECT)
     try:

@@ -6,7 +6,7 @@ step's line, while frames are rendered and encoded), and during the demo's execu
 (once its transcript is written). A run is all or nothing: the folder it created is
 removed with whatever it had written; no ``run.gif`` or ``*.tmp`` remains; a user's own
 files stay, and a folder never holds a mix of two runs' files
-(``sim.output.run_output_folder``, also tested directly).
+(``navexplain.sim.output.run_output_folder``, also tested directly).
 """
 
 from __future__ import annotations
@@ -24,7 +24,7 @@ INTERRUPTED = "navexplain: interrupted; nothing half-written was left behind\n"
 
 
 def _start(*arguments: str) -> subprocess.Popen:
-    return subprocess.Popen([sys.executable, "-m", "sim", *arguments], cwd=ROOT,
+    return subprocess.Popen([sys.executable, "-m", "navexplain", *arguments], cwd=ROOT,
                             stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
 
 
@@ -101,7 +101,8 @@ def test_sigint_in_a_forced_folder_before_any_write_changes_nothing(tmp_path):
 
 
 def test_a_run_interrupted_after_writing_leaves_no_mix_of_two_runs(tmp_path):
-    from sim.output import atomic_write_text, run_output_folder
+    from navexplain.sim.cli.folders import run_output_folder
+    from navexplain.sim.output import atomic_write_text
 
     (tmp_path / "notes.txt").write_text("my notes\n", encoding="utf-8")
     (tmp_path / "run.gif").write_bytes(b"an earlier run's GIF")
@@ -112,7 +113,8 @@ def test_a_run_interrupted_after_writing_leaves_no_mix_of_two_runs(tmp_path):
 
 
 def test_a_run_that_fails_removes_the_folders_it_created(tmp_path):
-    from sim.output import atomic_write_text, run_output_folder
+    from navexplain.sim.cli.folders import run_output_folder
+    from navexplain.sim.output import atomic_write_text
 
     with pytest.raises(RuntimeError), run_output_folder(tmp_path / "a" / "b") as folder:
         atomic_write_text(folder / "transcript.json", "{}\n")

@@ -1,12 +1,11 @@
 import numpy as np
 import pybullet as p
 import pytest
-
-from planning import CellKind, load_map, parse_map
-from sim.camera import frame_camera
-from sim.render import ROUTE, TRAIL, Renderer, route_mesh, wrap_text
-from sim.render import _font as font_of_size
-from sim.scene import COLOURS, build_scene, cell_center
+from navexplain.planning import CellKind, load_map, parse_map
+from navexplain.sim.camera import frame_camera
+from navexplain.sim.render import ROUTE, TRAIL, Renderer, route_mesh, wrap_text
+from navexplain.sim.render import _font as font_of_size
+from navexplain.sim.scene import COLOURS, build_scene, cell_center
 
 #: The nominal shortest route of the paper map (SPEC reference values).
 SHORTEST_ROUTE = (20, 21, 22, 17, 12, 13, 8, 9, 4)

@@ -4,17 +4,16 @@ import math
 
 import pybullet as p
 import pytest
-
-from assets import asset_path
-from planning import MOVES
-from sim.robot import (
+from navexplain.assets import asset_path
+from navexplain.planning import MOVES
+from navexplain.sim.robot import (
     AXLE_HEIGHT,
     WHEEL_RADIUS,
     ControlError,
     Robot,
     wrap_angle,
 )
-from sim.scene import action_heading, build_scene, cell_center
+from navexplain.sim.scene import action_heading, build_scene, cell_center
 
 CENTRED_METRES, SQUARE_RADIANS = 0.02, math.radians(2.0)
 

@@ -6,8 +6,7 @@ import sys
 from pathlib import Path
 
 import pytest
-
-from sim.cli import main
+from navexplain.sim.cli import main
 
 SESSIONS = Path(__file__).resolve().parents[2] / "assets" / "sessions"
 
@@ -73,7 +72,7 @@ def test_the_paper_demo_transcript_holds_every_plan_and_reply(tmp_path, capsys):
 
 def test_a_run_executes_the_final_plan(tmp_path):
     completed = subprocess.run(
-        [sys.executable, "-m", "sim", "run", str(SESSIONS / "hard-yes.json"), "--out",
+        [sys.executable, "-m", "navexplain", "run", str(SESSIONS / "hard-yes.json"), "--out",
          str(tmp_path), "--no-gif"], capture_output=True, text=True, timeout=120)
     assert completed.returncode == 0, completed.stderr
     assert {"transcript.json", "trace.json", "narration.txt"} <= {
@@ -209,7 +208,7 @@ def test_a_malformed_file_through_the_console_script(tmp_path):
     path = tmp_path / "session.json"
     path.write_text('{"map": "paper", "steps": [{"update": {"objective": "fastest"}, '
                     '"confirm": "yes"}]}')
-    completed = subprocess.run([sys.executable, "-m", "sim", "run", str(path)],
+    completed = subprocess.run([sys.executable, "-m", "navexplain", "run", str(path)],
                                capture_output=True, text=True, timeout=60, cwd=tmp_path)
     assert completed.returncode == 2
     assert completed.stderr.startswith(f"navexplain: error: {path}: steps[0].update.objective: "

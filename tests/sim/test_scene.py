@@ -4,9 +4,8 @@ import pybullet as p
 import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
-
-from planning import Action, CellKind, bundled_map_names, load_map, parse_map
-from sim.scene import (
+from navexplain.planning import Action, CellKind, bundled_map_names, load_map, parse_map
+from navexplain.sim.scene import (
     COLOURS,
     FLOOR_LATERAL_FRICTION,
     OBSTACLE_HEIGHT,

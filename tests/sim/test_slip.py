@@ -4,13 +4,20 @@ import math
 
 import numpy as np
 import pytest
-
-from planning import MOVES, Action, CellKind, GridMDP, SlipKind, Transition, TransitionModel
-from sim.calibration import chi_square_statistic, chi_square_survival
-from sim.execution import Simulation
-from sim.robot import wrap_angle
-from sim.scene import action_heading, cell_center
-from sim.slip import (
+from navexplain.planning import (
+    MOVES,
+    Action,
+    CellKind,
+    GridMDP,
+    SlipKind,
+    Transition,
+    TransitionModel,
+)
+from navexplain.sim.calibration import chi_square_statistic, chi_square_survival
+from navexplain.sim.execution import Simulation
+from navexplain.sim.robot import wrap_angle
+from navexplain.sim.scene import action_heading, cell_center
+from navexplain.sim.slip import (
     RealisationError,
     StepOutcome,
     draw_transition,

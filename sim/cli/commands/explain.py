@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import argparse
 
-from sim.arguments import (
+from navexplain.sim.cli.arguments import (
     add_json_argument,
     add_map_argument,
     add_preference_arguments,
@@ -30,8 +30,8 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
 
 def run(args: argparse.Namespace) -> int:
     """Plan, explain and print."""
-    from explanation import Coverage, basic_explanation, explain
-    from sim.commands.plan import plan_document
+    from navexplain.explanation import Coverage, basic_explanation, explain
+    from navexplain.sim.cli.commands.plan import plan_document
 
     preference, plan = preference_and_plan(args)
     document = plan_document(plan)

@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import argparse
 
-from sim.arguments import (
+from navexplain.sim.cli.arguments import (
     add_json_argument,
     add_map_argument,
     add_preference_arguments,
@@ -27,7 +27,7 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
 
 def run(args: argparse.Namespace) -> int:
     """Plan, answer and print."""
-    from explanation import answer
+    from navexplain.explanation import answer
 
     preference, plan = preference_and_plan(args)
     result = answer(args.question, plan, preference)

@@ -82,9 +82,9 @@ def preset_from_flags(args: argparse.Namespace, grid_map) -> dict[str, str]:
     Raises:
         PreferenceError: naming the flag, e.g. ``--locality: unknown region 'x'; ...``.
     """
-    from explanation.conflicts import ELEMENTS
-    from explanation.errors import PreferenceError
-    from explanation.menus import parse_element
+    from navexplain.explanation.dialogue.conflicts import ELEMENTS
+    from navexplain.explanation.dialogue.menus import parse_element
+    from navexplain.explanation.errors import PreferenceError
 
     preset = {}
     for name in ELEMENTS:
@@ -103,8 +103,8 @@ def preference_and_plan(args: argparse.Namespace):
     Returns:
         ``(preference, plan)``; the plan's ``mdp.grid_map`` is the loaded map.
     """
-    from explanation import Preference
-    from planning import GridMDP, load_map, solve
+    from navexplain.explanation import Preference
+    from navexplain.planning import GridMDP, load_map, solve
 
     grid_map = load_map(args.map)
     preference = Preference.parse(grid_map=grid_map, **preset_from_flags(args, grid_map))

@@ -1,9 +1,9 @@
 """The dialogue's front end: terminal input, the transcript file, and the hand-off to execution.
 
-``explanation.session.Session`` is the dialogue itself and does no I/O. This module feeds
+``explanation.dialogue.Session`` is the dialogue itself and does no I/O. This module feeds
 it replies (typed at a terminal, or one line at a time from a pipe), prints its messages,
 writes ``transcript.json`` and, once the plan is final, executes it
-(``sim.execution.execute_plan``) into the same folder.
+(``navexplain.sim.execution.execute_plan``) into the same folder.
 
 Output folders: ``--out DIR`` when given; by default a new folder
 ``navexplain-out/<command>-<UTC time>`` in the current directory, so runs never overwrite
@@ -23,13 +23,15 @@ from collections.abc import Callable, Iterator
 from pathlib import Path
 from typing import TextIO
 
-from explanation.session import Session, Turn
-from planning import SlipKind
-from sim.commands.plan import draw_route, plan_document
-from sim.output import atomic_write_json, run_output_folder
+from navexplain.explanation.dialogue.session import Session, Turn
+from navexplain.planning import SlipKind
+from navexplain.sim.cli.commands.plan import draw_route, plan_document
+from navexplain.sim.cli.folders import run_output_folder
+from navexplain.sim.output import atomic_write_json
 
 __all__ = ["EndOfInput", "add_run_arguments", "default_output_folder", "finish_run",
-           "output_folder", "print_turn", "read_replies", "talk", "transcript_document"]
+           "output_folder", "print_turn", "read_replies", "talk", "transcript_document",
+           "turn_printer"]
 
 
 class EndOfInput(Exception):
@@ -59,7 +61,7 @@ def default_output_folder(command: str, now: datetime.datetime | None = None) ->
 def output_folder(args: argparse.Namespace, command: str) -> Iterator[Path]:
     """The run's folder (``--out`` or a new default one), checked before the dialogue.
 
-    All or nothing (``sim.output.run_output_folder``): a run that fails or is interrupted
+    All or nothing (``navexplain.sim.output.run_output_folder``): a run that fails or is interrupted
     removes the files it wrote and the folders it created.
 
     Raises:
@@ -138,6 +140,15 @@ def print_turn(session: Session, turn: Turn, out: TextIO) -> None:
     out.flush()
 
 
+def turn_printer(out: TextIO) -> Callable[[Session, str | None, Turn], None]:
+    """A ``play`` callback that prints each reply (``> reply``) and the turn as ``chat`` would."""
+    def print_played_turn(session: Session, reply: str | None, turn: Turn) -> None:
+        if reply is not None:
+            out.write(f"> {reply}\n")
+        print_turn(session, turn, out)
+    return print_played_turn
+
+
 def talk(session: Session, replies: Iterator[str], out: TextIO) -> None:
     """Run the dialogue until the plan is final, printing every turn.
 
@@ -202,7 +213,7 @@ def finish_run(session: Session, folder: Path, args: argparse.Namespace, command
     files = [folder / "transcript.json"]
     out.flush()  # PyBullet writes to the same file descriptor when it loads
     if not args.no_execute:
-        from sim.execution import execute_plan  # PyBullet loads only when executing
+        from navexplain.sim.execution import execute_plan  # PyBullet loads only when executing
 
         result = execute_plan(session.plan, session.preference, folder, seed,
                               gif=not args.no_gif, progress=_progress(sys.stderr))

@@ -11,8 +11,8 @@ from __future__ import annotations
 import argparse
 import sys
 
-from sim.dialogue import add_run_arguments, finish_run, output_folder
-from sim.session_file import load_session_file, play
+from navexplain.explanation.dialogue.session_file import load_session_file, play
+from navexplain.sim.cli.terminal import add_run_arguments, finish_run, output_folder, turn_printer
 
 HELP = "the paper's example end to end: dialogue, execution, GIF"
 
@@ -28,11 +28,11 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
 
 def run(args: argparse.Namespace) -> int:
     """Play the demo session and say where its files are."""
-    from assets import asset_path
+    from navexplain.assets import asset_path
 
     session_file = load_session_file(asset_path("sessions") / DEMO_SESSION)
     with output_folder(args, "demo") as folder:
-        session = play(session_file, sys.stdout)
+        session = play(session_file, turn_printer(sys.stdout))
         finish_run(session, folder, args, "demo", session_file.seed, sys.stdout,
                    source=DEMO_SESSION)
         updates = ", ".join(f"{record.conflict.kind.value} "

@@ -5,8 +5,8 @@ from __future__ import annotations
 import argparse
 import sys
 
-from sim.dialogue import add_run_arguments, finish_run, output_folder
-from sim.session_file import load_session_file, play
+from navexplain.explanation.dialogue.session_file import load_session_file, play
+from navexplain.sim.cli.terminal import add_run_arguments, finish_run, output_folder, turn_printer
 
 HELP = "a headless dialogue from a session file (JSON), then execution"
 
@@ -23,7 +23,7 @@ def run(args: argparse.Namespace) -> int:
     """Validate the file, play its dialogue, write the transcript, execute."""
     session_file = load_session_file(args.session)
     with output_folder(args, "run") as folder:
-        session = play(session_file, sys.stdout)
+        session = play(session_file, turn_printer(sys.stdout))
         finish_run(session, folder, args, "run", session_file.seed, sys.stdout,
                    source=session_file.source)
     return 0

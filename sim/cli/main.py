@@ -14,7 +14,7 @@ import importlib
 import os
 import sys
 
-from planning.errors import NavexplainError, shortened
+from navexplain.planning.errors import NavexplainError, shortened
 
 __all__ = ["COMMANDS", "build_parser", "main", "one_line"]
 
@@ -57,7 +57,7 @@ def build_parser(only: str | None = None) -> argparse.ArgumentParser:
     commands = parser.add_subparsers(dest="command", metavar="COMMAND", required=True,
                                      parser_class=_Parser)
     for name in COMMANDS if only is None else (only,):
-        module = importlib.import_module(f"sim.commands.{name}")
+        module = importlib.import_module(f"navexplain.sim.cli.commands.{name}")
         sub = commands.add_parser(name, help=module.HELP, description=module.HELP)
         module.add_arguments(sub)
         sub.set_defaults(handler=module.run)

@@ -21,7 +21,7 @@ def _sizes(text: str) -> tuple[int, ...]:
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
     """``[--sizes N,N,...] [--peers/--no-peers] [--peer-max-size N] [--sections S,S]``."""
-    from sim.bench import DEFAULT_SIZES, SECTIONS
+    from navexplain.sim.bench import DEFAULT_SIZES, SECTIONS
 
     parser.add_argument("--sizes", type=_sizes, default=DEFAULT_SIZES,
                         help="map sizes N of the N x N planning maps (default: "
@@ -45,8 +45,8 @@ def run(args: argparse.Namespace) -> int:
     """Run the sections."""
     import difflib
 
-    from planning.errors import NavexplainError
-    from sim.bench import SECTIONS, BenchOptions, run_sections
+    from navexplain.planning.errors import NavexplainError
+    from navexplain.sim.bench import SECTIONS, BenchOptions, run_sections
 
     names = tuple(name.strip() for name in args.sections.split(",") if name.strip())
     for name in names:

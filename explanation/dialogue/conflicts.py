@@ -22,10 +22,16 @@ from __future__ import annotations
 import enum
 from dataclasses import dataclass
 
-from explanation.errors import PreferenceError
-from explanation.explain import Explanation, explain
-from explanation.preference import Locality, LocalityKind, Preference, Specificity, resolve_place
-from planning import GridMap, Plan, nominal_route, route_statistics
+from navexplain.explanation.errors import PreferenceError
+from navexplain.explanation.explain import Explanation, explain
+from navexplain.explanation.preference import (
+    Locality,
+    LocalityKind,
+    Preference,
+    Specificity,
+    resolve_place,
+)
+from navexplain.planning import GridMap, Plan, nominal_route, route_statistics
 
 __all__ = [
     "ELEMENTS",
@@ -120,7 +126,7 @@ def classify_conflict(current: Preference, updated: Preference, grid_map: GridMa
     """Classify the update ``current`` -> ``updated`` as the paper's section III-E does.
 
     Example:
-        >>> from planning import load_map
+        >>> from navexplain.planning import load_map
         >>> paper = load_map("paper")
         >>> rho = Preference.parse("shortest", "position:landmark")
         >>> classify_conflict(rho, rho.replace(locality="position:12"), paper).kind

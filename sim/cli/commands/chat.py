@@ -12,15 +12,15 @@ from __future__ import annotations
 import argparse
 import sys
 
-from explanation.session import Session
-from planning import load_map
-from sim.arguments import (
+from navexplain.explanation.dialogue.session import Session
+from navexplain.planning import load_map
+from navexplain.sim.cli.arguments import (
     add_map_argument,
     add_preference_arguments,
     add_seed_argument,
     preset_from_flags,
 )
-from sim.dialogue import (
+from navexplain.sim.cli.terminal import (
     EndOfInput,
     add_run_arguments,
     finish_run,

@@ -14,10 +14,10 @@ import re
 from collections.abc import Callable
 from dataclasses import dataclass
 
-from explanation.conflicts import ELEMENTS, explanation_or_reason, route_cells
-from explanation.errors import PreferenceError, suggestion
-from explanation.preference import Corpus, Preference, Specificity
-from planning import GridMap, Objective, Plan, route_statistics
+from navexplain.explanation.dialogue.conflicts import ELEMENTS, explanation_or_reason, route_cells
+from navexplain.explanation.errors import PreferenceError, suggestion
+from navexplain.explanation.preference import Corpus, Preference, Specificity
+from navexplain.planning import GridMap, Objective, Plan, route_statistics
 
 __all__ = ["DEFAULTS", "Choice", "Prompt", "element_prompt", "parse_changes", "parse_element",
            "route_summary", "yes_no_prompt"]
@@ -133,7 +133,7 @@ def parse_element(grid_map: GridMap, name: str, value: str) -> str:
         PreferenceError: for an unknown element or value (with the nearest valid one).
 
     Example:
-        >>> from planning import load_map
+        >>> from navexplain.planning import load_map
         >>> parse_element(load_map("paper"), "locality", "Segment: Landmark - Destination")
         'segment:landmark-destination'
     """
@@ -159,7 +159,7 @@ def parse_changes(grid_map: GridMap, text: str) -> dict[str, str]:
         PreferenceError: for a part that is not ``element=value`` or a value that is wrong.
 
     Example:
-        >>> from planning import load_map
+        >>> from navexplain.planning import load_map
         >>> parse_changes(load_map("paper"), "Objective = Safest, corpus=landmark")
         {'objective': 'safest', 'corpus': 'landmark'}
     """

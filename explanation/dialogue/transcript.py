@@ -1,12 +1,12 @@
-"""What a dialogue says and records: messages, turns, updates (see ``explanation.session``)."""
+"""What a dialogue says and records: messages, turns, updates (see ``session.Session``)."""
 
 from __future__ import annotations
 
 import enum
 from dataclasses import dataclass
 
-from explanation.conflicts import Conflict, PlanConflict
-from explanation.menus import Prompt
+from navexplain.explanation.dialogue.conflicts import Conflict, PlanConflict
+from navexplain.explanation.dialogue.menus import Prompt
 
 __all__ = ["Message", "Role", "State", "Turn", "UpdateRecord"]
 

@@ -19,7 +19,7 @@ from __future__ import annotations
 
 import argparse
 
-from planning import (
+from navexplain.planning import (
     Action,
     GridMDP,
     Objective,
@@ -31,7 +31,12 @@ from planning import (
     route_statistics,
     solve,
 )
-from sim.arguments import add_json_argument, add_map_argument, add_objective_argument, print_result
+from navexplain.sim.cli.arguments import (
+    add_json_argument,
+    add_map_argument,
+    add_objective_argument,
+    print_result,
+)
 
 HELP = "plan; print the nominal route and its statistics"
 

@@ -1,7 +1,7 @@
 """``navexplain calibrate``: measure the simulator's slip against the MDP's transition model.
 
 Runs single-step physics trials on open cells and tests the observed outcome counts
-against the model with a chi-square test (``sim.calibration``). Exit code 0 when the fit
+against the model with a chi-square test (``navexplain.sim.calibration``). Exit code 0 when the fit
 is good, 1 when the p-value falls below the significance level.
 """
 
@@ -9,9 +9,9 @@ from __future__ import annotations
 
 import argparse
 
-from planning import SlipKind, TransitionModel, load_map
-from planning.errors import NavexplainError
-from sim.arguments import add_json_argument, add_seed_argument, print_result
+from navexplain.planning import SlipKind, TransitionModel, load_map
+from navexplain.planning.errors import NavexplainError
+from navexplain.sim.cli.arguments import add_json_argument, add_seed_argument, print_result
 
 HELP = "measure the simulator's slip against the MDP (chi-square test)"
 
@@ -61,7 +61,7 @@ def parse_model(success_probability: float, split: str) -> TransitionModel:
 
 def run(args: argparse.Namespace) -> int:
     """Calibrate and report; exit 1 on a bad fit."""
-    from sim.calibration import SIGNIFICANCE, calibrate
+    from navexplain.sim.calibration import SIGNIFICANCE, calibrate
 
     model = parse_model(args.success_probability, args.split)
     grid_map = load_map(args.map) if args.map else None

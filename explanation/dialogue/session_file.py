@@ -29,19 +29,22 @@ from __future__ import annotations
 import enum
 import functools
 import json
+from collections.abc import Callable
 from dataclasses import dataclass
 from pathlib import Path
-from typing import TextIO
 
-from explanation.conflicts import ELEMENTS
-from explanation.errors import PreferenceError, quoted, suggestion
-from explanation.menus import DEFAULTS, parse_element
-from explanation.session import Session, State
-from planning import GridMap, NavexplainError, UnreachableDestinationError, load_map
-from sim.dialogue import print_turn
+from navexplain.explanation.dialogue.conflicts import ELEMENTS
+from navexplain.explanation.dialogue.menus import DEFAULTS, parse_element
+from navexplain.explanation.dialogue.session import Session, State
+from navexplain.explanation.dialogue.transcript import Turn
+from navexplain.explanation.errors import PreferenceError, quoted, suggestion
+from navexplain.planning import GridMap, NavexplainError, UnreachableDestinationError, load_map
 
 __all__ = ["SessionFile", "SessionFileError", "SessionStep", "StepKind", "load_session_file",
            "play"]
+
+#: ``on_turn(session, reply, turn)``: told of each turn of a played session file.
+TurnCallback = Callable[[Session, "str | None", Turn], None]
 
 _TOP_KEYS = ("map", "seed", "preference", "steps")
 _STEP_KEYS = ("ask", "update", "confirm", "finish")
@@ -255,8 +258,12 @@ def _replies(step: SessionStep, state: State) -> list[str]:
     return [*replies, changes, "yes" if step.confirm else "no"]
 
 
-def play(session_file: SessionFile, out: TextIO) -> Session:
-    """Carry out the file's dialogue, printing it as ``chat`` would; returns the session.
+def play(session_file: SessionFile,
+         on_turn: TurnCallback | None = None) -> Session:
+    """Carry out the file's dialogue; returns the session.
+
+    ``on_turn(session, reply, turn)`` is called after each turn (``reply`` is ``None`` for the
+    opening turn), e.g. to print the dialogue as ``chat`` would; nothing is printed here.
 
     Raises:
         SessionFileError: when a step cannot be carried out where it stands (a question the
@@ -269,7 +276,8 @@ def play(session_file: SessionFile, out: TextIO) -> Session:
         opening = session.start()  # the first plan is made here
     except UnreachableDestinationError as error:
         raise check.fail("map", str(error)) from None
-    print_turn(session, opening, out)
+    if on_turn is not None:
+        on_turn(session, None, opening)
     for index, step in enumerate(session_file.steps):
         field = f"steps[{index}]"
         if session.is_finalized:
@@ -280,9 +288,9 @@ def play(session_file: SessionFile, out: TextIO) -> Session:
                                              "update before was answered \"no\", so a revised "
                                              "update (or finish) must come here")
         for reply in _replies(step, session.state):
-            out.write(f"> {reply}\n")
             turn = session.reply(reply)
-            print_turn(session, turn, out)
+            if on_turn is not None:
+                on_turn(session, reply, turn)
             if turn.rejected:
                 raise check.fail(f"{field}.{step.kind.value}", turn.rejected)
     if not session.is_finalized:

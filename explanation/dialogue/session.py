@@ -27,7 +27,7 @@ from __future__ import annotations
 
 from collections.abc import Mapping
 
-from explanation.conflicts import (
+from navexplain.explanation.dialogue.conflicts import (
     ELEMENTS,
     Conflict,
     ConflictKind,
@@ -37,8 +37,7 @@ from explanation.conflicts import (
     plan_conflicts,
     route_arrows,
 )
-from explanation.errors import PreferenceError, QuestionError
-from explanation.menus import (
+from navexplain.explanation.dialogue.menus import (
     Choice,
     Prompt,
     element_prompt,
@@ -47,10 +46,11 @@ from explanation.menus import (
     route_summary,
     yes_no_prompt,
 )
-from explanation.preference import Preference
-from explanation.questions import answer, questions
-from explanation.transcript import Message, Role, State, Turn, UpdateRecord
-from planning import GridMap, GridMDP, Objective, Plan, TransitionModel, solve
+from navexplain.explanation.dialogue.transcript import Message, Role, State, Turn, UpdateRecord
+from navexplain.explanation.errors import PreferenceError, QuestionError
+from navexplain.explanation.preference import Preference
+from navexplain.explanation.questions import answer, questions
+from navexplain.planning import GridMap, GridMDP, Objective, Plan, TransitionModel, solve
 
 __all__ = ["Message", "Role", "Session", "SessionError", "State", "Turn", "UpdateRecord"]
 

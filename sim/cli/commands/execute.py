@@ -11,8 +11,8 @@ from __future__ import annotations
 import argparse
 import sys
 
-from planning import SlipKind
-from sim.arguments import (
+from navexplain.planning import SlipKind
+from navexplain.sim.cli.arguments import (
     add_json_argument,
     add_map_argument,
     add_preference_arguments,
@@ -54,8 +54,8 @@ def _progress(index: int, total: int | None, message: str) -> None:
 
 def run(args: argparse.Namespace) -> int:
     """Plan, execute, narrate, write, report."""
-    from sim.dialogue import output_folder
-    from sim.execution import execute_plan
+    from navexplain.sim.cli.terminal import output_folder
+    from navexplain.sim.execution import execute_plan
 
     preference, plan = preference_and_plan(args)
     grid_map = plan.mdp.grid_map

@@ -1,0 +1,84 @@
+"""What the solver and the statistics share: slip tables, kernel switch, iteration loop.
+
+``slip_tables`` flattens a transition model into the arrays the compiled kernels read;
+``use_kernel`` decides by map size whether to use them; ``converge`` runs Gauss-Seidel
+sweeps until the Bellman residual, the stopping rule's certificate, meets a bound.
+"""
+
+from __future__ import annotations
+
+from typing import NamedTuple
+
+import numpy as np
+from navexplain.planning.mdp import MOVES, GridMDP, SlipKind, TransitionModel
+
+__all__ = ["KERNEL_MIN_CELLS", "SWEEPS_PER_CHECK", "SlipTables", "converge", "slip_tables",
+           "use_kernel"]
+
+#: Maps with at least this many cells use the compiled kernels (Numba); smaller maps
+#: never import Numba, so they start fast.
+KERNEL_MIN_CELLS = 1024
+#: Compiled sweeps between two residual checks. A sweep's largest change can hover at
+#: round-off above a tight tolerance long after the residual is met (seen on open maps
+#: from 300x300), so the iteration never sweeps blind for long.
+SWEEPS_PER_CHECK = 64
+_SIDEWAYS = (SlipKind.INTENDED, SlipKind.LEFT, SlipKind.RIGHT, SlipKind.BACK)
+
+
+class SlipTables(NamedTuple):
+    """The slip model as arrays for the compiled kernels.
+
+    Attributes:
+        weights: ``(4, 4)``; ``weights[a, m]`` is the probability that intended move
+            ``a`` goes in direction ``m`` (both index ``MOVES``).
+        stay_probability: probability of staying put.
+    """
+
+    weights: np.ndarray
+    stay_probability: float
+
+
+def slip_tables(transition_model: TransitionModel) -> SlipTables:
+    """The ``SlipTables`` of a transition model (any success probability and weights)."""
+    weights = np.zeros((4, 4))
+    for move, action in enumerate(MOVES):
+        for slip in _SIDEWAYS:
+            weights[move, MOVES.index(slip.direction(action))] += transition_model.probability(
+                slip)
+    return SlipTables(weights, transition_model.probability(SlipKind.STAY))
+
+
+def use_kernel(mdp: GridMDP, kernel: bool | None) -> bool:
+    """Whether to use the compiled kernels: forced by ``kernel``, else by map size."""
+    return mdp.num_cells >= KERNEL_MIN_CELLS if kernel is None else bool(kernel)
+
+
+def converge(sweeps, residual, tolerance: float, patience: int = 8,
+             fall: float = 0.5) -> float:
+    """Sweep until ``residual()`` is at most ``tolerance``, checking every few sweeps.
+
+    Args:
+        sweeps: ``sweeps(change_tolerance, max_sweeps)`` runs Gauss-Seidel sweeps in place
+            until a sweep changes no value by ``change_tolerance`` or more, or
+            ``max_sweeps`` have run.
+        residual: the current Bellman residual (the certificate of the stopping rule).
+        tolerance: the residual to reach.
+        patience: give up after this many checks in a row without progress.
+        fall: progress means a residual below ``fall`` times the best so far (0.5: it
+            halved; 1.0: any new minimum).
+
+    Returns:
+        The last residual. It exceeds ``tolerance`` only when the iteration stalled (at
+        round-off, or in a cycle): callers then finish another way or report the
+        residual reached in their error bound.
+    """
+    change_tolerance, best, stalled = tolerance / 2, np.inf, 0
+    while True:
+        sweeps(change_tolerance, SWEEPS_PER_CHECK)
+        current = residual()
+        if current <= tolerance:
+            return current
+        best, stalled = (current, 0) if current < best * fall else (best, stalled + 1)
+        if stalled >= patience:
+            return current
+        change_tolerance /= 4

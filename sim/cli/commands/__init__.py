@@ -1,0 +1,1 @@
+"""One module per ``navexplain`` command; see ``navexplain.sim.cli``."""

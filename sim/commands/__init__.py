@@ -1,1 +1,0 @@
-"""One module per ``navexplain`` command; see ``sim.cli``."""
