@@ -1,26 +1,63 @@
-"""Atomic file writes (temporary file in the same folder, then a rename)."""
+"""Atomic file writes (temporary file in the same folder, then a rename), and their errors."""
 
 from __future__ import annotations
 
+import errno
 import json
 import os
 import tempfile
 from pathlib import Path
 
-__all__ = ["atomic_write_bytes", "atomic_write_json", "atomic_write_text"]
+from navexplain.planning.errors import NavexplainError, shortened
+
+__all__ = ["OutputError", "atomic_write_bytes", "atomic_write_json", "atomic_write_text",
+           "write_error"]
+
+
+class OutputError(NavexplainError):
+    """An output folder or file cannot be used: not writable, full, or holds earlier results."""
+
+
+#: What the user can do about a failed write, by ``errno``.
+_REMEDIES = {
+    errno.ENOSPC: "the disk is full; free some space",
+    errno.EFBIG: "the file is larger than allowed (a file-size limit such as ulimit -f, or "
+                 "the file system's)",
+    errno.EDQUOT: "the disk quota is exceeded",
+    errno.EACCES: "permission denied",
+    errno.EISDIR: "it is a folder; move it away",
+    errno.EROFS: "the file system is read-only",
+}
+
+
+def write_error(path: str | Path, error: OSError) -> OutputError:
+    """``cannot write PATH: why`` (one line, the path shortened), for a failed write."""
+    why = _REMEDIES.get(error.errno, error.strerror or type(error).__name__)
+    return OutputError(f"cannot write {shortened(str(path), 200)}: {why}")
 
 
 def atomic_write_bytes(path: str | Path, data: bytes) -> None:
-    """Write ``data`` to ``path`` via a temporary file in the same folder and a rename."""
+    """Write ``data`` to ``path`` via a temporary file in the same folder and a rename.
+
+    Raises:
+        OutputError: naming ``path`` (never the temporary file) when it cannot be written;
+            the temporary file is removed and ``path`` is left as it was.
+    """
     path = Path(path)
-    handle, temporary = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.", suffix=".tmp")
+    try:
+        handle, temporary = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.",
+                                             suffix=".tmp")
+    except OSError as error:
+        raise write_error(path, error) from None
     try:
         with os.fdopen(handle, "wb") as stream:
             stream.write(data)
         os.chmod(temporary, 0o666 & ~_umask())  # mkstemp makes 0600; give the usual mode
         os.replace(temporary, path)
-    except BaseException:
+    except BaseException as error:
         Path(temporary).unlink(missing_ok=True)
+        if isinstance(error, OSError):
+            raise write_error(path, error) from None
         raise
 
 

@@ -4,24 +4,32 @@ Each command lives in ``sim/commands/<name>.py`` with a ``HELP`` line, an
 ``add_arguments(parser)`` and a ``run(args) -> int``. Command modules import heavy
 dependencies (PyBullet, imageio) inside ``run``, so start-up stays fast.
 
-Exit codes: 0 success, 2 bad input (one line on stderr), 1 anything else.
+Exit codes: 0 success, 2 bad input (one line on stderr), 1 anything else (Ctrl-C
+included), 128 + the signal's number when stopped by SIGTERM (143) or SIGHUP (129). Every
+error is one line of at most about 300 characters (long names in it are shortened).
 """
 
 from __future__ import annotations
 
 import argparse
+import contextlib
 import importlib
 import os
 import sys
 
+from navexplain import __version__
 from navexplain.planning.errors import NavexplainError, shortened
+from navexplain.sim.cli.streams import Terminated, repair_standard_streams, stop_signals_interrupt
 
-__all__ = ["COMMANDS", "build_parser", "main", "one_line"]
+__all__ = ["COMMANDS", "MESSAGE_LIMIT", "build_parser", "error_line", "main", "one_line"]
 
 #: The commands, in the order ``--help`` lists them.
 COMMANDS = ("plan", "explain", "ask", "chat", "run", "demo", "execute", "calibrate", "bench")
 
 EXIT_OK, EXIT_FAILURE, EXIT_BAD_INPUT = 0, 1, 2
+
+#: The longest error message printed (its middle is elided beyond this).
+MESSAGE_LIMIT = 260
 
 
 class _Parser(argparse.ArgumentParser):
@@ -29,7 +37,12 @@ class _Parser(argparse.ArgumentParser):
 
     def error(self, message: str) -> None:  # type: ignore[override]
         self.exit(EXIT_BAD_INPUT,
-                  f"{self.prog}: error: {one_line(message)} (see {self.prog} --help)\n")
+                  f"{error_line(self.prog, message)} (see {self.prog} --help)\n")
+
+
+def error_line(prog: str, message: str, kind: str = "error") -> str:
+    """``prog: error: message`` on one line, the message shortened to ``MESSAGE_LIMIT``."""
+    return f"{prog}: {kind}: {shortened(one_line(message), MESSAGE_LIMIT)}"
 
 
 def one_line(message: str) -> str:
@@ -54,6 +67,7 @@ def build_parser(only: str | None = None) -> argparse.ArgumentParser:
     """
     parser = _Parser(prog="navexplain", description="Personalized explanations of a robot's "
                      "path plan, and its execution in a PyBullet simulation.")
+    parser.add_argument("-V", "--version", action="version", version=f"navexplain {__version__}")
     commands = parser.add_subparsers(dest="command", metavar="COMMAND", required=True,
                                      parser_class=_Parser)
     for name in COMMANDS if only is None else (only,):
@@ -65,24 +79,34 @@ def build_parser(only: str | None = None) -> argparse.ArgumentParser:
 
 
 def main(argv: list[str] | None = None) -> int:
-    """Run the command line; returns the exit code."""
+    """Run the command line; returns the exit code (see the module's docstring)."""
+    repair_standard_streams()
     argv = sys.argv[1:] if argv is None else list(argv)
     chosen = argv[0] if argv and argv[0] in COMMANDS else None
-    args = build_parser(chosen).parse_args(argv)
-    try:
-        return int(args.handler(args) or EXIT_OK)
-    except NavexplainError as error:
-        print(f"navexplain: error: {one_line(str(error))}", file=sys.stderr)
-        return EXIT_BAD_INPUT
-    except KeyboardInterrupt:
-        print("navexplain: interrupted; nothing half-written was left behind", file=sys.stderr)
-        return EXIT_FAILURE
-    except BrokenPipeError:
-        return EXIT_FAILURE
-    except Exception as error:  # a bug, not the user's mistake: one line, traceback on request
-        if os.environ.get("NAVEXPLAIN_DEBUG"):
-            raise
-        print(f"navexplain: internal error: {type(error).__name__}: "
-              f"{shortened(one_line(str(error)), 300)} (set "
-              "NAVEXPLAIN_DEBUG=1 for a traceback)", file=sys.stderr)
-        return EXIT_FAILURE
+    with stop_signals_interrupt():
+        try:
+            args = build_parser(chosen).parse_args(argv)
+            return int(args.handler(args) or EXIT_OK)
+        except NavexplainError as error:
+            _say(error_line("navexplain", str(error)))
+            return EXIT_BAD_INPUT
+        except Terminated as stop:
+            _say(f"navexplain: stopped by {stop}; nothing half-written was left behind")
+            return stop.exit_code
+        except KeyboardInterrupt:
+            _say("navexplain: interrupted; nothing half-written was left behind")
+            return EXIT_FAILURE
+        except BrokenPipeError:
+            return EXIT_FAILURE
+        except Exception as error:  # a bug, not the user's mistake: one line, traceback asked
+            if os.environ.get("NAVEXPLAIN_DEBUG"):
+                raise
+            _say(error_line("navexplain", f"{type(error).__name__}: {error}", "internal error")
+                 + " (set NAVEXPLAIN_DEBUG=1 for a traceback)")
+            return EXIT_FAILURE
+
+
+def _say(line: str) -> None:
+    """Print ``line`` on stderr; a stderr that cannot be written (a closed pipe) is let be."""
+    with contextlib.suppress(OSError, ValueError):
+        print(line, file=sys.stderr, flush=True)

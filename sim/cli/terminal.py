@@ -6,15 +6,15 @@ writes ``transcript.json`` and, once the plan is final, executes it
 (``navexplain.sim.execution.execute_plan``) into the same folder.
 
 Output folders: ``--out DIR`` when given; by default a new folder
-``navexplain-out/<command>-<UTC time>`` in the current directory, so runs never overwrite
-each other. A folder that already holds a run's files is refused unless ``--force``.
+``navexplain-out/<command>-<UTC time>[-N]`` in the current directory, made exclusively, so
+runs never overwrite each other. A folder is claimed by one run at a time, and one that
+already holds a run's files is refused unless ``--force`` (``navexplain.sim.cli.folders``).
 """
 
 from __future__ import annotations
 
 import argparse
 import contextlib
-import datetime
 import re
 import shutil
 import sys
@@ -29,7 +29,7 @@ from navexplain.sim.cli.commands.plan import draw_route, plan_document
 from navexplain.sim.cli.folders import run_output_folder
 from navexplain.sim.output import atomic_write_json
 
-__all__ = ["EndOfInput", "add_run_arguments", "default_output_folder", "finish_run",
+__all__ = ["EndOfInput", "add_run_arguments", "finish_run",
            "output_folder", "print_turn", "read_replies", "talk", "transcript_document",
            "turn_printer"]
 
@@ -51,24 +51,17 @@ def add_run_arguments(parser: argparse.ArgumentParser) -> None:
                         help="stop after the dialogue: write transcript.json only")
 
 
-def default_output_folder(command: str, now: datetime.datetime | None = None) -> Path:
-    """``navexplain-out/<command>-<YYYYmmdd-HHMMSS>`` (UTC) under the current directory."""
-    now = now or datetime.datetime.now(datetime.UTC)
-    return Path("navexplain-out") / f"{command}-{now:%Y%m%d-%H%M%S}"
-
-
 @contextlib.contextmanager
 def output_folder(args: argparse.Namespace, command: str) -> Iterator[Path]:
-    """The run's folder (``--out`` or a new default one), checked before the dialogue.
+    """The run's folder (``--out`` or a new default one), claimed before the dialogue.
 
-    All or nothing (``navexplain.sim.output.run_output_folder``): a run that fails or is interrupted
-    removes the files it wrote and the folders it created.
+    All or nothing (``navexplain.sim.cli.folders.run_output_folder``): a run that fails or
+    is interrupted removes the files it wrote and the folders it created.
 
     Raises:
-        OutputError: when the folder cannot be used (see ``prepare_output_folder``).
+        OutputError: when the folder cannot be used or another run is writing into it.
     """
-    folder = args.out if args.out is not None else default_output_folder(command)
-    with run_output_folder(folder, args.force) as path:
+    with run_output_folder(args.out, args.force, command=command) as path:
         yield path
 
 
@@ -122,9 +115,14 @@ def _wrap(text: str, width: int | None) -> str:
     return "\n".join(lines)
 
 
+#: The narrowest wrapping width: a terminal narrower than this (``COLUMNS=1``) gets lines
+#: this long, which it folds itself, rather than one word per line.
+MIN_WIDTH = 20
+
+
 def _width(out: TextIO) -> int | None:
-    """The terminal's width less one when ``out`` is a terminal; None (no wrapping) else."""
-    return shutil.get_terminal_size().columns - 1 if out.isatty() else None
+    """The terminal's width less one (at least ``MIN_WIDTH``) on a terminal; None (no wrap) else."""
+    return max(MIN_WIDTH, shutil.get_terminal_size().columns - 1) if out.isatty() else None
 
 
 def print_turn(session: Session, turn: Turn, out: TextIO) -> None:

@@ -20,6 +20,7 @@ from navexplain.sim.cli.arguments import (
     add_seed_argument,
     preset_from_flags,
 )
+from navexplain.sim.cli.streams import Terminated
 from navexplain.sim.cli.terminal import (
     EndOfInput,
     add_run_arguments,
@@ -55,6 +56,8 @@ def run(args: argparse.Namespace) -> int:
             print(f"navexplain: end of input before the plan was final; {NOT_FINALIZED}",
                   file=sys.stderr)
             return 1
+        except Terminated:
+            raise  # SIGTERM or SIGHUP: main reports it
         except KeyboardInterrupt:
             print(f"\nnavexplain: interrupted; {NOT_FINALIZED}", file=sys.stderr)
             return 1
