@@ -220,7 +220,8 @@ class Locality:
         if self.kind is LocalityKind.REGION:
             if self.target not in grid_map.regions:
                 regions = list(grid_map.regions)
-                known = (f"this map has: {', '.join(regions)}" if regions
+                known = (f"this map has: {', '.join(shortened(name, 40) for name in regions)}"
+                         if regions
                          else "this map has no regions (add a [regions] table to the map)")
                 raise PreferenceError(f"unknown region {quoted(self.target)}; {known}")
         elif self.kind is LocalityKind.POSITION:

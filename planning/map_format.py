@@ -91,6 +91,9 @@ def parse_map(text: str, source: str = "<string>") -> GridMap:
             what = "a string" if expected is str else f"a table: [{key}]"
             raise locator.error(f"'{key}' must be {what}, got {_describe(document[key])}",
                                 locator.value_offset(locator.key_offset(key)))
+    if "name" in document and (problem := control_character(document["name"])):
+        raise locator.error(f"the map's name {problem}",
+                            locator.value_offset(locator.key_offset("name")))
     if "layout" not in document:
         raise locator.error('no \'layout\' key: add layout = """ ... """ with one row of '
                             "cells per line", 0)
@@ -280,6 +283,23 @@ def _are_distinct_free_cells(cells: list, kinds: np.ndarray) -> bool:
                 and np.unique(ids).size == ids.size)
 
 
+def control_character(name: str) -> str | None:
+    r"""Why ``name`` cannot name anything, when it holds a control character; None else.
+
+    A line break or an ANSI escape in a name would reach the terminal raw (a line break
+    makes a fake line of output; an escape recolours or moves the cursor).
+
+    Example:
+        >>> control_character("the\nkitchen")
+        "holds a control character ('\\n'); names are one line of printable text"
+    """
+    for character in name:
+        if not character.isprintable() and character != " ":
+            return (f"holds a control character ({character!r}); names are one line of "
+                    "printable text")
+    return None
+
+
 # Positions are looked up only for an error: a region may list many cells.
 def _parse_regions(table: dict, kinds: np.ndarray, locator: Locator) -> dict:
     """The ``[regions]`` table: region name -> tuple of free cell ids, without repeats."""
@@ -287,6 +307,9 @@ def _parse_regions(table: dict, kinds: np.ndarray, locator: Locator) -> dict:
     for name, cells in table.items():
         if not name.strip():
             raise locator.error("a region needs a name, got an empty one",
+                                locator.key_offset(name, "regions"))
+        if problem := control_character(name):
+            raise locator.error(f"region {shortened(name)!r}: the name {problem}",
                                 locator.key_offset(name, "regions"))
         if not isinstance(cells, list):
             raise locator.error(f"region '{shortened(name)}' must be an array of cell ids such as "
@@ -322,6 +345,8 @@ def _parse_names(table: dict, kinds: np.ndarray, locator: Locator) -> dict:
             raise locator.error(f"names '{key}': {problem}", locator.key_offset(key, "names"))
         if not isinstance(place, str) or not place.strip():
             problem = f"the name of cell {key} must be a non-empty string, got {_describe(place)}"
+        elif control_character(place):
+            problem = f"the name of cell {key}, {shortened(place)!r}, {control_character(place)}"
         elif CELL_ID_LIKE.fullmatch(place.strip()):
             problem = (f"the name of cell {key}, {shortened(place.strip())!r}, reads as a cell "
                        "id; give the place a name with a word in it")

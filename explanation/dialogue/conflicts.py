@@ -188,11 +188,15 @@ class PlanConflict:
         kind: which clash.
         message: one or two sentences for the user.
         suggestions: for an empty explanation, nearby settings that explain something.
+        blocking: the preference does not fit the plan at all (a segment whose ends are
+            off its route): nothing could be explained or narrated, so the dialogue asks for
+            another setting instead of accepting it.
     """
 
     kind: PlanConflictKind
     message: str
     suggestions: tuple[Suggestion, ...] = ()
+    blocking: bool = False
 
 
 def route_cells(plan: Plan) -> tuple[int, ...]:
@@ -218,13 +222,19 @@ def explanation_or_reason(plan: Plan, preference: Preference) -> tuple[Explanati
     A segment whose ends are off the route makes ``explain`` raise; that is an empty
     explanation here, its reason the error's message.
     """
+    explanation, reason, _ = _explained(plan, preference)
+    return explanation, reason
+
+
+def _explained(plan: Plan, preference: Preference) -> tuple[Explanation | None, str, bool]:
+    """``explanation_or_reason`` and whether ``explain`` refused the preference outright."""
     try:
         explanation = explain(plan, preference)
     except PreferenceError as error:
-        return None, str(error)
+        return None, str(error), True
     if not explanation.is_empty:
-        return explanation, ""
-    return None, _why_empty(plan, preference)
+        return explanation, "", False
+    return None, _why_empty(plan, preference), False
 
 
 def _why_empty(plan: Plan, preference: Preference) -> str:
@@ -297,7 +307,7 @@ def _suggestions(plan: Plan, preference: Preference) -> tuple[Suggestion, ...]:
 
 
 def _empty_explanation(plan: Plan, preference: Preference) -> PlanConflict | None:
-    explanation, reason = explanation_or_reason(plan, preference)
+    explanation, reason, refused = _explained(plan, preference)
     if explanation is not None:
         return None
     suggestions = _suggestions(plan, preference)
@@ -305,7 +315,7 @@ def _empty_explanation(plan: Plan, preference: Preference) -> PlanConflict | Non
     if suggestions:
         message += (" Nearest settings that do explain something: "
                     + "; ".join(str(suggestion) for suggestion in suggestions) + ".")
-    return PlanConflict(PlanConflictKind.EMPTY_EXPLANATION, message, suggestions)
+    return PlanConflict(PlanConflictKind.EMPTY_EXPLANATION, message, suggestions, refused)
 
 
 def _route_unchanged(old_plan: Plan, new_plan: Plan) -> PlanConflict | None:

@@ -21,17 +21,29 @@ States (``State``), in the paper's order::
 
 Every system message and user reply is kept in ``messages``; every update, with its
 conflict kind and answer, in ``updates``; every plan adopted in ``plans``.
+
+A preference that does not fit the plan at all (a segment whose ends are off the route:
+nothing could be explained, nor narrated during execution) is never accepted: at every
+update (against the plan it would explain, the new one for a hard update) and before the
+plan is made final (the first preference may not fit the first plan), the session says
+why and goes back to the update menu, its first choices the nearest settings that do
+explain something.
+
+Updates come as text (``reply("locality=global, corpus=landmark")``) or, from a program
+such as a session file, as values (``update({"locality": "region:a, b"})``), so a value
+holding a comma or an equals sign stays one value.
 """
 
 from __future__ import annotations
 
-from collections.abc import Mapping
+from collections.abc import Callable, Mapping
 
 from navexplain.explanation.dialogue.conflicts import (
     ELEMENTS,
     Conflict,
     ConflictKind,
     PlanConflict,
+    Suggestion,
     classify_conflict,
     explanation_or_reason,
     plan_conflicts,
@@ -105,6 +117,7 @@ class Session:
         self._element = ""  # the element being chosen in ELICIT and UPDATE_VALUE
         self._pending: tuple[Conflict, tuple[PlanConflict, ...]] | None = None
         self._must_differ = False  # after "not finished", rho' must differ from rho
+        self._suggested: tuple[Suggestion, ...] = ()  # offered at the top of the update menu
         self._updates: list[UpdateRecord] = []
         self._messages: list[Message] = []
         self._prompt: Prompt | None = None
@@ -156,6 +169,17 @@ class Session:
         """The transcript: every system message and user reply, in order."""
         return tuple(self._messages)
 
+    @property
+    def misfit(self) -> PlanConflict | None:
+        """Why the preference in force cannot explain the plan at all, or None when it can.
+
+        While it is not None the plan cannot be made final (see the module's docstring).
+        """
+        if self._preference is None or not self._plans:
+            return None
+        return next((clash for clash in plan_conflicts(self.plan, self._preference)
+                     if clash.blocking), None)
+
     # -- driving it ----------------------------------------------------------------------
     def start(self) -> Turn:
         """Greet, and elicit the first missing element (or explain when none is missing)."""
@@ -173,15 +197,37 @@ class Session:
         Raises:
             SessionError: when the session is finalized or not started.
         """
-        if self._prompt is None:
-            raise SessionError("the session is finalized; start a new one" if self.is_finalized
-                               else "call start() before reply()")
-        text = " ".join(text.split())
-        self._messages.append(Message(Role.USER, text, self._state))
+        self._check_running()
         handler = {State.ELICIT: self._on_elicit, State.QUESTION: self._on_question,
                    State.OFFER_UPDATE: self._on_offer_update, State.UPDATE: self._on_update,
                    State.UPDATE_VALUE: self._on_update_value,
                    State.CONFIRM: self._on_confirm}[self._state]
+        return self._take(" ".join(text.split()), handler)
+
+    def update(self, changes: Mapping[str, str]) -> Turn:
+        """Submit changed elements as values, at the update menu (``State.UPDATE``).
+
+        The same as typing ``element=value, ...`` there, except that each value is taken
+        whole: a region named ``"a, corpus=landmark"`` stays one locality.
+
+        Raises:
+            SessionError: when the session is not at the update menu.
+        """
+        self._check_running()
+        if self._state is not State.UPDATE:
+            raise SessionError(f"update() needs the update menu, but the session waits for "
+                               f"{self._state.value}")
+        text = ", ".join(f"{name}={value}" for name, value in changes.items()) or "done"
+        return self._take(text, lambda _: self._apply_changes(self._checked(changes)))
+
+    def _check_running(self) -> None:
+        if self._prompt is None:
+            raise SessionError("the session is finalized; start a new one" if self.is_finalized
+                               else "call start() before reply()")
+
+    def _take(self, text: str, handler: Callable[[str], None]) -> Turn:
+        """Record the user's ``text``, let ``handler`` act on it, and end the turn."""
+        self._messages.append(Message(Role.USER, text, self._state))
         try:
             handler(text)
         except _Rejected as rejection:
@@ -223,15 +269,18 @@ class Session:
                 f"Your preference stays {self._preference}. Would you like to update it?"))
         elif choice is _UPDATE_DONE:
             self._submit()
-        elif choice is not None:
+        elif choice is not None and choice.value in ELEMENTS:
             self._element = choice.value
             self._ask(State.UPDATE_VALUE, self._element_prompt())
+        elif choice is not None:  # one of the suggested settings
+            self._apply_changes(next(dict(suggested.changes) for suggested in self._suggested
+                                     if suggested.reply == choice.value))
         elif "=" in text:
             try:
-                self._draft.update(parse_changes(self.grid_map, text))
+                changes = parse_changes(self.grid_map, text)
             except PreferenceError as error:
                 raise _Rejected(_sentence(str(error))) from None
-            self._submit()
+            self._apply_changes(changes)
         else:
             raise _Rejected(_not_understood(text, self._prompt))
 
@@ -262,6 +311,30 @@ class Session:
             self._explain()
 
     # -- steps -----------------------------------------------------------------------------
+    def _checked(self, changes: Mapping[str, str]) -> dict[str, str]:
+        """``changes`` with each value checked and normalised (``parse_element``)."""
+        checked = {}
+        for name, value in changes.items():
+            try:
+                checked[name] = parse_element(self.grid_map, name, value)
+            except PreferenceError as error:
+                raise _Rejected(_sentence(f"{name}: {error}" if name in ELEMENTS
+                                          else str(error))) from None
+        return checked
+
+    def _apply_changes(self, changes: Mapping[str, str]) -> None:
+        self._draft.update(changes)
+        self._submit()
+
+    def _back_to_update(self, misfit: PlanConflict, draft: dict[str, str], then: str) -> None:
+        """Return to the update menu with ``draft``, offering ``misfit``'s suggestions."""
+        self._draft = draft
+        self._ask_update(misfit.suggestions)
+        raise _Rejected(f"{misfit.message} {then}; pick one of the settings offered first, or "
+                        "change the preference." if misfit.suggestions else
+                        f"{misfit.message} {then}; change the preference so that it explains "
+                        "something.")
+
     def _next_element(self) -> None:
         missing = [name for name in ELEMENTS if name not in self._draft]
         if missing:
@@ -282,6 +355,10 @@ class Session:
                             "you said you had not finished, so change at least one element.")
         previous = self.plan if conflict.kind is ConflictKind.HARD else None
         clashes = plan_conflicts(self._solve(updated.objective), updated, previous)
+        misfit = next((clash for clash in clashes if clash.blocking), None)
+        if misfit is not None:
+            self._back_to_update(misfit, updated.to_dict(), "This update cannot be used as it "
+                                 "is")
         self._pending = (conflict, clashes)
         for clash in clashes:
             self._say(clash.message)
@@ -326,11 +403,16 @@ class Session:
                                          default=_QUESTION_DONE.value,
                                          listed=bool(offered) and not again))
 
-    def _ask_update(self) -> None:
+    def _ask_update(self, suggestions: tuple[Suggestion, ...] = ()) -> None:
+        """The update menu: ``suggestions`` (settings that explain something) first."""
         current = self._preference.to_dict()
-        choices = tuple(Choice(name, f"now {value}" if value == current[name]
-                               else f"now {value} (was {current[name]})")
-                        for name, value in self._draft.items())
+        self._suggested = suggestions
+        choices = tuple(Choice(suggested.reply, f"an explanation of {suggested.num_sentences} "
+                               f"sentence{'' if suggested.num_sentences == 1 else 's'}")
+                        for suggested in suggestions)
+        choices += tuple(Choice(name, f"now {value}" if value == current[name]
+                                else f"now {value} (was {current[name]})")
+                         for name, value in self._draft.items())
         if self._draft == current:
             question = ("Which element do you want to change? You can also type changes such "
                         "as 'locality=global, corpus=landmark'.")
@@ -341,6 +423,10 @@ class Session:
                          typed="changes such as 'locality=global, objective=safest'"))
 
     def _finalize(self) -> None:
+        misfit = self.misfit
+        if misfit is not None:
+            self._back_to_update(misfit, self._preference.to_dict(),
+                                 "The plan cannot be final yet")
         self._state = State.FINALIZED
         self._prompt = None
         self._say(f"The plan is final: {self.plan.objective.phrase}, {route_arrows(self.plan)}. "

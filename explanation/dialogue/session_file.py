@@ -21,7 +21,10 @@ take the spec's defaults. A step is an ``ask`` (a question about the explanation
 conflict's question), or ``finish`` (``true``: no further updates, the plan is final).
 
 Every mistake is reported as ``FILE: FIELD: what is wrong``, e.g.
-``session.json: steps[2].update.objective: unknown objective 'fastest'; ...``.
+``session.json: steps[2].update.objective: unknown objective 'fastest'; ...``; a step the
+dialogue cannot carry out (an update whose locality does not fit the plan) is named the
+same way. A session file holds at most ``MAX_SESSION_BYTES`` (1 MiB): a real one is a few
+kilobytes, and a bigger one would take minutes to validate and play.
 """
 
 from __future__ import annotations
@@ -36,12 +39,15 @@ from pathlib import Path
 from navexplain.explanation.dialogue.conflicts import ELEMENTS
 from navexplain.explanation.dialogue.menus import DEFAULTS, parse_element
 from navexplain.explanation.dialogue.session import Session, State
-from navexplain.explanation.dialogue.transcript import Turn
+from navexplain.explanation.dialogue.transcript import Role, Turn
 from navexplain.explanation.errors import PreferenceError, quoted, suggestion
 from navexplain.planning import GridMap, NavexplainError, UnreachableDestinationError, load_map
 
-__all__ = ["SessionFile", "SessionFileError", "SessionStep", "StepKind", "load_session_file",
-           "play"]
+__all__ = ["MAX_SESSION_BYTES", "SessionFile", "SessionFileError", "SessionStep", "StepKind",
+           "load_session_file", "play"]
+
+#: The largest session file read, in bytes.
+MAX_SESSION_BYTES = 2**20
 
 #: ``on_turn(session, reply, turn)``: told of each turn of a played session file.
 TurnCallback = Callable[[Session, "str | None", Turn], None]
@@ -148,7 +154,12 @@ def load_session_file(path: str | Path) -> SessionFile:
         if path.exists() and not path.is_file() and not path.is_dir():  # a pipe would block
             raise check.fail("", "not a regular file (a device or a pipe); a session file is "
                                  "a JSON file")
-        document = json.loads(path.read_bytes().decode("utf-8-sig"),
+        with path.open("rb") as stream:
+            data = stream.read(MAX_SESSION_BYTES + 1)
+        if len(data) > MAX_SESSION_BYTES:
+            raise check.fail("", f"larger than {MAX_SESSION_BYTES // 2**20} MiB, the limit of "
+                                 "a session file (a real one is a few kilobytes)")
+        document = json.loads(data.decode("utf-8-sig"),
                               object_pairs_hook=functools.partial(_object, check))
     except OSError as error:
         raise check.fail("", f"cannot read the file: {error.strerror}") from None
@@ -245,17 +256,20 @@ def _step(check: _Checker, field: str, step: object, grid_map: GridMap) -> Sessi
                        confirm=confirm.strip().lower() == "yes")
 
 
-def _replies(step: SessionStep, state: State) -> list[str]:
-    """The replies that carry out ``step`` from ``state``, as a user would type them."""
+def _replies(step: SessionStep, state: State) -> list[str | dict[str, str]]:
+    """The replies that carry out ``step`` from ``state``, as a user would give them.
+
+    An update's changes are a dict, given to ``Session.update`` as values (never joined
+    into text that a comma in a region's name would split).
+    """
     if step.kind is StepKind.ASK:
         return [step.question]
-    replies = ["done"] if state is State.QUESTION else []  # no more questions
+    replies: list[str | dict[str, str]] = ["done"] if state is State.QUESTION else []
     if step.kind is StepKind.FINISH:  # decline to update (leaving a revision unmade)
         return [*replies, *(["cancel", "no"] if state is State.UPDATE else ["no"])]
     if state is not State.UPDATE:
         replies.append("yes")  # would you like to update your preference?
-    changes = ", ".join(f"{name}={value}" for name, value in step.changes) or "done"
-    return [*replies, changes, "yes" if step.confirm else "no"]
+    return [*replies, dict(step.changes) or "done", "yes" if step.confirm else "no"]
 
 
 def play(session_file: SessionFile,
@@ -278,6 +292,8 @@ def play(session_file: SessionFile,
         raise check.fail("map", str(error)) from None
     if on_turn is not None:
         on_turn(session, None, opening)
+    if session.misfit is not None:
+        raise check.fail("preference.locality", session.misfit.message)
     for index, step in enumerate(session_file.steps):
         field = f"steps[{index}]"
         if session.is_finalized:
@@ -288,7 +304,12 @@ def play(session_file: SessionFile,
                                              "update before was answered \"no\", so a revised "
                                              "update (or finish) must come here")
         for reply in _replies(step, session.state):
-            turn = session.reply(reply)
+            if isinstance(reply, dict):
+                turn = session.update(reply)
+                reply = next(message.text for message in reversed(session.messages)
+                             if message.role is Role.USER)  # the update as recorded
+            else:
+                turn = session.reply(reply)
             if on_turn is not None:
                 on_turn(session, reply, turn)
             if turn.rejected:

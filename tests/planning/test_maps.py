@@ -286,13 +286,26 @@ def test_format_writes_the_documented_form():
 
 
 @pytest.mark.parametrize("place", ['the "quoted" hall', "l'atelier", "café Ünïcode ✓",
-                                   "back\\slash", "tab\there", "line\nbreak", "del\x7fchar",
-                                   "bell\x07", "'''", '"""'])
-def test_format_round_trips_awkward_strings(place):
-    grid_map = GridMap(np.array([[3, 0, 4]]), name=place, description=place,
+                                   "back\\slash", "'''", '"""'])
+@pytest.mark.parametrize("description", ["plain", "tab\there", "line\nbreak", "del\x7fchar",
+                                         "bell\x07"])
+def test_format_round_trips_awkward_strings(place, description):
+    grid_map = GridMap(np.array([[3, 0, 4]]), name=place, description=description,
                        regions={place: (1,), "a.b": (0,), "with space": (2,), "Ω": (1,)},
                        names={1: place})
     assert parse_map(format_map(grid_map)) == grid_map
+
+
+@pytest.mark.parametrize("control", ["tab\there", "line\nbreak", "del\x7fchar", "bell\x07",
+                                     "ansi \x1b[31mred"])
+@pytest.mark.parametrize("where", ["name", "region", "place"])
+def test_control_characters_in_names_are_refused(control, where):
+    grid_map = GridMap(np.array([[3, 0, 4]]), name=control if where == "name" else "m",
+                       regions={control if where == "region" else "r": (1,)},
+                       names={1: control if where == "place" else "the hall"})
+    with pytest.raises(MapError, match=r"holds a control character .*; names are one line of "
+                                       "printable text"):
+        parse_map(format_map(grid_map))
 
 
 def test_format_round_trips_every_bundled_map():
