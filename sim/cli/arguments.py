@@ -118,9 +118,16 @@ def add_json_argument(parser: argparse.ArgumentParser) -> None:
 
 
 def print_result(args: argparse.Namespace, document: dict, text: str) -> None:
-    """Print ``document`` as JSON when ``--json`` was given, else ``text``."""
+    """Print ``document`` as JSON when ``--json`` was given, else ``text``.
+
+    JSON is valid whatever the output's encoding: characters it cannot hold are escaped.
+    """
     if getattr(args, "json", False):
-        json.dump(document, sys.stdout, indent=2, ensure_ascii=False)
-        sys.stdout.write("\n")
+        text = json.dumps(document, indent=2, ensure_ascii=False)
+        try:  # a stream that cannot hold every character (PYTHONIOENCODING=ascii) gets \u escapes
+            text.encode(sys.stdout.encoding or "utf-8")
+        except (UnicodeEncodeError, LookupError):
+            text = json.dumps(document, indent=2)
+        sys.stdout.write(text + "\n")
     else:
         sys.stdout.write(text.rstrip("\n") + "\n")

@@ -13,6 +13,7 @@ from __future__ import annotations
 
 import argparse
 import contextlib
+import errno
 import importlib
 import os
 import sys
@@ -20,6 +21,7 @@ import sys
 from navexplain import __version__
 from navexplain.planning.errors import NavexplainError, shortened
 from navexplain.sim.cli.streams import Terminated, repair_standard_streams, stop_signals_interrupt
+from navexplain.sim.output import write_error
 
 __all__ = ["COMMANDS", "MESSAGE_LIMIT", "build_parser", "error_line", "main", "one_line"]
 
@@ -86,9 +88,17 @@ def main(argv: list[str] | None = None) -> int:
     with stop_signals_interrupt():
         try:
             args = build_parser(chosen).parse_args(argv)
-            return int(args.handler(args) or EXIT_OK)
+            code = int(args.handler(args) or EXIT_OK)
+            sys.stdout.flush()  # a full disk or a file-size limit shows here, not at exit
+            return code
         except NavexplainError as error:
             _say(error_line("navexplain", str(error)))
+            return EXIT_BAD_INPUT
+        except OSError as error:
+            if error.filename is not None or error.errno not in _STREAM_ERRORS:
+                raise
+            _say(error_line("navexplain", str(write_error("standard output", error))))
+            _discard_stdout()
             return EXIT_BAD_INPUT
         except Terminated as stop:
             _say(f"navexplain: stopped by {stop}; nothing half-written was left behind")
@@ -104,6 +114,16 @@ def main(argv: list[str] | None = None) -> int:
             _say(error_line("navexplain", f"{type(error).__name__}: {error}", "internal error")
                  + " (set NAVEXPLAIN_DEBUG=1 for a traceback)")
             return EXIT_FAILURE
+
+
+#: Errors of a write to standard output that the user can fix (where it is redirected).
+_STREAM_ERRORS = (errno.ENOSPC, errno.EFBIG, errno.EDQUOT)
+
+
+def _discard_stdout() -> None:
+    """Point standard output at the null device, so the exit's flush fails no second time."""
+    with contextlib.suppress(OSError):
+        os.dup2(os.open(os.devnull, os.O_WRONLY), 1)
 
 
 def _say(line: str) -> None:
