@@ -329,11 +329,8 @@ class Session:
     def _back_to_update(self, misfit: PlanConflict, draft: dict[str, str], then: str) -> None:
         """Return to the update menu with ``draft``, offering ``misfit``'s suggestions."""
         self._draft = draft
-        self._ask_update(misfit.suggestions)
-        raise _Rejected(f"{misfit.message} {then}; pick one of the settings offered first, or "
-                        "change the preference." if misfit.suggestions else
-                        f"{misfit.message} {then}; change the preference so that it explains "
-                        "something.")
+        self._ask_update(misfit.suggestions, then)
+        raise _Rejected(misfit.message)
 
     def _next_element(self) -> None:
         missing = [name for name in ELEMENTS if name not in self._draft]
@@ -403,8 +400,8 @@ class Session:
                                          default=_QUESTION_DONE.value,
                                          listed=bool(offered) and not again))
 
-    def _ask_update(self, suggestions: tuple[Suggestion, ...] = ()) -> None:
-        """The update menu: ``suggestions`` (settings that explain something) first."""
+    def _ask_update(self, suggestions: tuple[Suggestion, ...] = (), refused: str = "") -> None:
+        """The update menu; after a ``refused`` preference, ``suggestions`` come first."""
         current = self._preference.to_dict()
         self._suggested = suggestions
         choices = tuple(Choice(suggested.reply, f"an explanation of {suggested.num_sentences} "
@@ -413,7 +410,13 @@ class Session:
         choices += tuple(Choice(name, f"now {value}" if value == current[name]
                                 else f"now {value} (was {current[name]})")
                          for name, value in self._draft.items())
-        if self._draft == current:
+        if refused and suggestions:
+            last = f"1 to {len(suggestions)}" if len(suggestions) > 1 else "1"
+            question = (f"{refused}: pick {last}, the nearest settings that explain something, "
+                        "or change an element.")
+        elif refused:
+            question = f"{refused}: change an element so that it explains something."
+        elif self._draft == current:
             question = ("Which element do you want to change? You can also type changes such "
                         "as 'locality=global, corpus=landmark'.")
         else:

@@ -23,28 +23,34 @@ from navexplain.planning.errors import NavexplainError, shortened
 from navexplain.sim.cli.streams import Terminated, repair_standard_streams, stop_signals_interrupt
 from navexplain.sim.output import write_error
 
-__all__ = ["COMMANDS", "MESSAGE_LIMIT", "build_parser", "error_line", "main", "one_line"]
+__all__ = ["COMMANDS", "LINE_LIMIT", "build_parser", "error_line", "main", "one_line"]
 
 #: The commands, in the order ``--help`` lists them.
 COMMANDS = ("plan", "explain", "ask", "chat", "run", "demo", "execute", "calibrate", "bench")
 
 EXIT_OK, EXIT_FAILURE, EXIT_BAD_INPUT = 0, 1, 2
 
-#: The longest error message printed (its middle is elided beyond this).
-MESSAGE_LIMIT = 260
+#: The longest error line printed (the message's middle is elided beyond this).
+LINE_LIMIT = 299
 
 
 class _Parser(argparse.ArgumentParser):
     """An argument parser whose usage errors are one line and exit code 2."""
 
     def error(self, message: str) -> None:  # type: ignore[override]
-        self.exit(EXIT_BAD_INPUT,
-                  f"{error_line(self.prog, message)} (see {self.prog} --help)\n")
+        self.exit(EXIT_BAD_INPUT, error_line(self.prog, message, suffix=f" (see {self.prog} "
+                                                                         "--help)") + "\n")
 
 
-def error_line(prog: str, message: str, kind: str = "error") -> str:
-    """``prog: error: message`` on one line, the message shortened to ``MESSAGE_LIMIT``."""
-    return f"{prog}: {kind}: {shortened(one_line(message), MESSAGE_LIMIT)}"
+def error_line(prog: str, message: str, kind: str = "error", suffix: str = "") -> str:
+    """``prog: kind: message suffix`` on one line of at most ``LINE_LIMIT`` characters.
+
+    The message's middle is elided when the line would be longer: its start (what is
+    wrong) and its end (what to do) are kept.
+    """
+    head = f"{prog}: {kind}: "
+    room = LINE_LIMIT - len(head) - len(suffix) - len("...")
+    return head + shortened(one_line(message), room) + suffix
 
 
 def one_line(message: str) -> str:
@@ -111,8 +117,8 @@ def main(argv: list[str] | None = None) -> int:
         except Exception as error:  # a bug, not the user's mistake: one line, traceback asked
             if os.environ.get("NAVEXPLAIN_DEBUG"):
                 raise
-            _say(error_line("navexplain", f"{type(error).__name__}: {error}", "internal error")
-                 + " (set NAVEXPLAIN_DEBUG=1 for a traceback)")
+            _say(error_line("navexplain", f"{type(error).__name__}: {error}", "internal error",
+                            " (set NAVEXPLAIN_DEBUG=1 for a traceback)"))
             return EXIT_FAILURE
 
 

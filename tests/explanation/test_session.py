@@ -333,9 +333,7 @@ def test_a_segment_off_the_new_route_is_said_before_replanning(paper_map):
                                      "segment:13-8: cell 13 is not on the safest route")
     assert texts(turn)[0].endswith("Nearest settings that do explain something: "
                                    "locality=segment:12-3 (6 sentences); locality=global "
-                                   "(11 sentences). This update cannot be used as it is; pick "
-                                   "one of the settings offered first, or change the "
-                                   "preference.")
+                                   "(11 sentences).")
     assert session.state is State.UPDATE  # not accepted: asked again, the suggestions first
 
 
