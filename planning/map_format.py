@@ -32,6 +32,7 @@ import difflib
 import json
 import re
 import tomllib
+import unicodedata
 from pathlib import Path
 
 import numpy as np
@@ -283,18 +284,25 @@ def _are_distinct_free_cells(cells: list, kinds: np.ndarray) -> bool:
                 and np.unique(ids).size == ids.size)
 
 
+#: Control characters, line and paragraph separators (Unicode categories).
+_CONTROL_CATEGORIES = frozenset({"Cc", "Zl", "Zp"})
+#: The bidirectional embeddings, overrides and isolates, which reorder the text around them.
+_BIDI = frozenset("\u202a\u202b\u202c\u202d\u202e\u2066\u2067\u2068\u2069")
+
+
 def control_character(name: str) -> str | None:
     r"""Why ``name`` cannot name anything, when it holds a control character; None else.
 
     A line break or an ANSI escape in a name would reach the terminal raw (a line break
-    makes a fake line of output; an escape recolours or moves the cursor).
+    makes a fake line of output; an escape recolours or moves the cursor; a bidirectional
+    override reverses the text after it).
 
     Example:
         >>> control_character("the\nkitchen")
         "holds a control character ('\\n'); names are one line of printable text"
     """
     for character in name:
-        if not character.isprintable() and character != " ":
+        if unicodedata.category(character) in _CONTROL_CATEGORIES or character in _BIDI:
             return (f"holds a control character ({character!r}); names are one line of "
                     "printable text")
     return None

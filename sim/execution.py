@@ -34,6 +34,7 @@ from navexplain.explanation.corpus import blocker
 from navexplain.planning import Action, GridMDP, Plan, SlipKind, Transition, nominal_route
 from navexplain.sim.gif import DEFAULT_FPS, write_gif
 from navexplain.sim.output import atomic_write_json, atomic_write_text
+from navexplain.sim.progress import Progress
 from navexplain.sim.robot import TIME_STEP, Pose, Robot, import_pybullet
 from navexplain.sim.scene import Scene, build_scene, cell_center
 from navexplain.sim.slip import StepOutcome, draw_transition, realise, realised_slip
@@ -57,10 +58,9 @@ START_YAW = math.pi / 2
 #: Decimals kept for times and poses in ``trace.json``.
 _DECIMALS = 4
 
-#: ``progress(number, total_or_None, message)``: after each executed step ``(n, None, line)``
-#: with ``n`` counting from 1 and a line from ``describe_step``; after each rendered frame
-#: ``(n, number_of_frames, "rendering frames")``.
-Progress = Callable[[int, "int | None", str], None]
+# ``progress`` (``navexplain.sim.progress.Progress``): after each executed step
+# ``(n, None, line)`` with ``n`` counting from 1 and a line from ``describe_step``; after
+# each rendered frame ``(n, number_of_frames, "rendering frames")``.
 
 
 @dataclass(frozen=True)
@@ -97,7 +97,7 @@ class TraceStep:
     def to_dict(self) -> dict:
         """The step's ``trace.json`` entry (times and pose rounded to 4 decimals)."""
         return {
-            "step": self.index,
+            "step": self.index + 1,  # from 1, as the progress lines and the GIF count
             "cell": self.cell,
             "action": self.action.word,
             "intended_cell": self.intended_cell,
@@ -256,20 +256,25 @@ class Simulation:
 
 
 def describe_step(mdp: GridMDP, step: TraceStep) -> str:
-    """A progress line: ``step 3: grid 22 north -> grid 17`` plus what went wrong, if anything."""
+    """A progress line: ``step 3: grid 22 north -> grid 17`` plus what went wrong, if anything.
+
+    Steps count from 1, as in ``trace.json`` and the GIF's captions; a slip is worded as
+    the narration words it in the concrete corpus ("slipped south", "slipped and stayed").
+    """
     line = f"step {step.index + 1}: grid {step.cell} {step.action.word}"
     if step.action is Action.STOP:
         return f"{line} (arrived at {mdp.grid_map.place_name(step.cell) or 'the destination'})"
     line += f" -> grid {step.outcome.cell}"
+    direction = step.outcome.slip.direction(step.action)
     if step.outcome.bump:
-        what = blocker(mdp.grid_map, step.cell, step.outcome.slip.direction(step.action))
-        slipped = ("" if step.outcome.slip is SlipKind.INTENDED
-                   else f"slipped {step.outcome.slip.value}, ")
-        return f"{line} ({slipped}bumped into {what} and came back)"
+        what = blocker(mdp.grid_map, step.cell, direction)
+        if step.outcome.slip is SlipKind.INTENDED:
+            return f"{line} (bumped into {what} and stayed)"
+        return f"{line} (slipped {direction.word} into {what} and stayed)"
     if step.outcome.slip is SlipKind.STAY:
-        return f"{line} (the wheels spun: stayed put)"
+        return f"{line} (slipped and stayed)"
     if step.outcome.slip is not SlipKind.INTENDED:
-        return f"{line} (slipped {step.outcome.slip.value})"
+        return f"{line} (slipped {direction.word})"
     return line
 
 

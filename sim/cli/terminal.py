@@ -17,7 +17,6 @@ import argparse
 import contextlib
 import re
 import shutil
-import sys
 import textwrap
 from collections.abc import Callable, Iterator
 from pathlib import Path
@@ -27,6 +26,7 @@ from navexplain.explanation.dialogue.session import Session, Turn
 from navexplain.planning import SlipKind
 from navexplain.sim.cli.commands.plan import draw_route, plan_document
 from navexplain.sim.cli.folders import run_output_folder
+from navexplain.sim.cli.progress import StderrProgress
 from navexplain.sim.output import atomic_write_json
 
 __all__ = ["EndOfInput", "add_run_arguments", "finish_run",
@@ -191,18 +191,6 @@ def transcript_document(session: Session, command: str, seed: int,
     }
 
 
-def _progress(stream: TextIO) -> Callable[[int, int | None, str], None] | None:
-    """A one-line progress display on a terminal; nothing elsewhere."""
-    if not stream.isatty():
-        return None
-
-    def show(index: int, total: int | None, message: str) -> None:
-        stream.write(f"\r\033[K{message}")
-        stream.flush()
-
-    return show
-
-
 def finish_run(session: Session, folder: Path, args: argparse.Namespace, command: str,
                seed: int, out: TextIO, source: str | None = None) -> None:
     """Write ``transcript.json``, execute the final plan (unless ``--no-execute``), report."""
@@ -213,10 +201,10 @@ def finish_run(session: Session, folder: Path, args: argparse.Namespace, command
     if not args.no_execute:
         from navexplain.sim.execution import execute_plan  # PyBullet loads only when executing
 
+        progress = StderrProgress(events="overwrite")  # the narration follows: steps once
         result = execute_plan(session.plan, session.preference, folder, seed,
-                              gif=not args.no_gif, progress=_progress(sys.stderr))
-        if sys.stderr.isatty():
-            sys.stderr.write("\r\033[K")
+                              gif=not args.no_gif, progress=progress)
+        progress.finish()
         slips = sum(step.outcome.slip is not SlipKind.INTENDED for step in result.steps)
         arrival = ("reached the destination" if result.reached_destination
                    else "did not reach the destination")

@@ -297,7 +297,8 @@ def test_format_round_trips_awkward_strings(place, description):
 
 
 @pytest.mark.parametrize("control", ["tab\there", "line\nbreak", "del\x7fchar", "bell\x07",
-                                     "ansi \x1b[31mred"])
+                                     "ansi \x1b[31mred", "bidi \u202eevil",
+                                     "separator\u2028line"])
 @pytest.mark.parametrize("where", ["name", "region", "place"])
 def test_control_characters_in_names_are_refused(control, where):
     grid_map = GridMap(np.array([[3, 0, 4]]), name=control if where == "name" else "m",

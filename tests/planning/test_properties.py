@@ -34,7 +34,10 @@ from navexplain.planning.grid import CELL_ID_LIKE
 PROPERTY = settings(derandomize=True, max_examples=60, deadline=None)
 
 _TEXT = st.text(st.characters(blacklist_categories=("Cs",)), max_size=16)
-_LABEL = _TEXT.map(str.strip).filter(bool)
+# Names hold no control characters (refused by the map format, issue 13).
+_NAME_TEXT = st.text(st.characters(blacklist_categories=("Cs", "Cc", "Cf", "Zl", "Zp")),
+                     max_size=16)
+_LABEL = _NAME_TEXT.map(str.strip).filter(bool)
 _PLACE = _LABEL.filter(lambda name: not CELL_ID_LIKE.fullmatch(name))  # "12" means cell 12
 _FILLING = st.sampled_from([CellKind.CORRIDOR, CellKind.CORRIDOR, CellKind.CROWDED,
                             CellKind.OBSTACLE, CellKind.LANDMARK])
@@ -54,7 +57,7 @@ def grid_maps(draw, max_side=7):
                                    max_size=3))
     places = draw(st.lists(_PLACE, max_size=min(4, len(free)), unique=True))
     cells = draw(st.permutations(free))
-    return GridMap(np.array(kinds, dtype=np.uint8).reshape(rows, cols), draw(_TEXT),
+    return GridMap(np.array(kinds, dtype=np.uint8).reshape(rows, cols), draw(_NAME_TEXT),
                    draw(_TEXT), regions, dict(zip(cells, places, strict=False)))
 
 

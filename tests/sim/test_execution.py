@@ -137,9 +137,11 @@ def test_execute_command(tmp_path):
     assert sorted(document["files"]) == ["narration.txt", "trace.json"]
     progress = completed.stderr.splitlines()
     assert len(progress) == 12 and all(line.startswith("step ") for line in progress)
-    assert progress[1] == ("step 2: grid 21 east -> grid 21 (slipped left, bumped into an "
-                           "obstacle and came back)")
-    assert progress[7] == "step 8: grid 13 north -> grid 13 (the wheels spun: stayed put)"
+    assert progress[1] == ("step 2: grid 21 east -> grid 21 (slipped north into an obstacle "
+                           "and stayed)")
+    assert progress[7] == "step 8: grid 13 north -> grid 13 (slipped and stayed)"
+    trace = json.loads((tmp_path / "trace.json").read_text(encoding="utf-8"))
+    assert [step["step"] for step in trace["steps"]] == list(range(1, 13))  # as the lines count
     again = subprocess.run(command, capture_output=True, text=True, timeout=120, check=False)
     assert again.returncode == 2
     assert "already holds trace.json, narration.txt; choose another folder or pass --force" in (

@@ -35,6 +35,12 @@ def _interrupt(process: subprocess.Popen) -> tuple[int, str]:
     return process.returncode, rest
 
 
+def _without_progress(stderr: str) -> str:
+    """``stderr`` less the progress lines of the GIF's frames ("rendering frames 3/40")."""
+    return "".join(line for line in stderr.splitlines(keepends=True)
+                   if not line.startswith("rendering frames "))
+
+
 def _left_in(folder: Path) -> list[str]:
     return sorted(path.name for path in folder.rglob("*")) if folder.exists() else []
 
@@ -60,7 +66,7 @@ def test_sigint_during_the_rendering_leaves_no_partial_gif(tmp_path):
     time.sleep(0.3)
     code, rest = _interrupt(process)
     assert code == 1
-    assert rest == INTERRUPTED
+    assert _without_progress(rest) == INTERRUPTED
     assert _left_in(out) == []
     assert not out.exists()
 
@@ -93,7 +99,7 @@ def test_sigint_in_a_forced_folder_before_any_write_changes_nothing(tmp_path):
     time.sleep(0.3)
     code, rest = _interrupt(process)
     assert code == 1
-    assert rest == INTERRUPTED
+    assert _without_progress(rest) == INTERRUPTED
     # Nothing new was written yet (the GIF was still being rendered): all stays as it was.
     assert _left_in(out) == ["notes.txt", "run.gif", "trace.json"]
     assert (out / "notes.txt").read_text(encoding="utf-8") == "my notes\n"

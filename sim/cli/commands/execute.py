@@ -2,14 +2,14 @@
 
 Writes ``trace.json``, ``narration.txt`` and ``run.gif`` (unless ``--no-gif``) into
 ``--out DIR`` (default: a new folder ``navexplain-out/execute-<UTC time>``). One line per
-executed step goes to standard error as the robot moves; the result goes to standard
-output, as text or, with ``--json``, as one JSON document.
+executed step goes to standard error as the robot moves, then the GIF's frames as they
+are rendered (``navexplain.sim.cli.progress``); the result goes to standard output, as
+text or, with ``--json``, as one JSON document.
 """
 
 from __future__ import annotations
 
 import argparse
-import sys
 
 from navexplain.planning import SlipKind
 from navexplain.sim.cli.arguments import (
@@ -43,17 +43,9 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     add_json_argument(parser)
 
 
-def _progress(index: int, total: int | None, message: str) -> None:
-    """Per-step lines on standard error; frame counts only on a terminal, on one line."""
-    if total is None:
-        sys.stderr.write(f"{message}\n")
-    elif sys.stderr.isatty():
-        sys.stderr.write(f"\r\033[K{message} {index}/{total}" + ("\n" if index == total else ""))
-    sys.stderr.flush()
-
-
 def run(args: argparse.Namespace) -> int:
     """Plan, execute, narrate, write, report."""
+    from navexplain.sim.cli.progress import StderrProgress
     from navexplain.sim.cli.terminal import output_folder
     from navexplain.sim.execution import execute_plan
 
@@ -61,7 +53,7 @@ def run(args: argparse.Namespace) -> int:
     grid_map = plan.mdp.grid_map
     with output_folder(args, "execute") as folder:
         result = execute_plan(plan, preference, folder, args.seed, gif=not args.no_gif,
-                              progress=_progress, max_steps=args.max_steps)
+                              progress=StderrProgress(), max_steps=args.max_steps)
     slips = sum(step.outcome.slip is not SlipKind.INTENDED for step in result.steps)
     bumps = sum(step.outcome.bump for step in result.steps)
     narration = [line for line in result.narration if line is not None]
