@@ -142,13 +142,13 @@ class _Checker:
         return checked
 
 
-def load_session_file(path: str | Path) -> SessionFile:
-    """Read and validate a session file.
+def load_session_file(path: str | Path, source: str | None = None) -> SessionFile:
+    """Read and validate a session file; ``source`` names it in messages (default: ``path``).
 
     Raises:
         SessionFileError: naming the file and the field, for every kind of mistake.
     """
-    source, path = str(path), Path(path)
+    source, path = str(path) if source is None else source, Path(path)
     check = _Checker(source)
     try:
         if path.exists() and not path.is_file() and not path.is_dir():  # a pipe would block

@@ -12,12 +12,16 @@ __all__ = [
     "add_objective_argument",
     "add_preference_arguments",
     "add_seed_argument",
+    "long_job",
     "positive_integer",
     "preference_and_plan",
     "preset_from_flags",
     "print_result",
     "seed",
+    "solved",
 ]
+
+
 
 OBJECTIVES = ("shortest", "safest", "balanced")
 
@@ -104,11 +108,32 @@ def preference_and_plan(args: argparse.Namespace):
         ``(preference, plan)``; the plan's ``mdp.grid_map`` is the loaded map.
     """
     from navexplain.explanation import Preference
-    from navexplain.planning import GridMDP, load_map, solve
+    from navexplain.planning import load_map
 
     grid_map = load_map(args.map)
     preference = Preference.parse(grid_map=grid_map, **preset_from_flags(args, grid_map))
-    return preference, solve(GridMDP(grid_map), preference.objective)
+    return preference, solved(grid_map, preference.objective)
+
+
+def long_job(what: str, job, grid_map):
+    """``job()`` on ``grid_map``; past a second, progress lines on stderr around it."""
+    from navexplain.sim.cli.progress import StderrProgress, timed
+
+    return timed(StderrProgress(), f"{what} on the {grid_map.num_rows}x{grid_map.num_cols} map",
+                 job)
+
+
+def solved(grid_map, objective):
+    """``solve`` the map for ``objective`` (a ``long_job``).
+
+    A destination the start cannot reach fails at once, its error the only line on stderr.
+    """
+    from navexplain.planning import GridMDP, solve
+
+    mdp = GridMDP(grid_map)
+    if mdp.distances_to_destination()[mdp.start] < 0:
+        return solve(mdp, objective)  # raises UnreachableDestinationError
+    return long_job(f"planning {objective.phrase}", lambda: solve(mdp, objective), grid_map)
 
 
 def add_json_argument(parser: argparse.ArgumentParser) -> None:

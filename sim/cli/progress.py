@@ -16,9 +16,12 @@ from __future__ import annotations
 
 import shutil
 import sys
+import threading
 import time
 from collections.abc import Callable
 from typing import TextIO
+
+from navexplain.sim.progress import Progress
 
 __all__ = ["StderrProgress", "timed"]
 
@@ -89,17 +92,29 @@ class StderrProgress:
         self._pending = True
 
 
-def timed(progress: StderrProgress, what: str, job: Callable[[], object],
-          threshold: int, size: int) -> object:
-    """Run ``job``; when ``size`` is at least ``threshold``, say ``what`` before and after.
+def timed(progress: Progress, what: str, job: Callable[[], object],
+          after: float = 1.0) -> object:
+    """Run ``job``; if it is still running ``after`` seconds on, say ``what``, and when done.
 
-    For jobs that cannot report as they go (one solver call): ``planning the 1000x1000
-    map 'big'...`` then ``... done in 3.2 s``.
+    For jobs that cannot report as they go (one solver call): ``planning the shortest route
+    on the 1000x1000 map...`` then ``...: done in 3.2 s``. A job done sooner (or one that
+    fails sooner, whose error is then the only line) says nothing.
     """
-    if size < threshold:
-        return job()
     began = time.monotonic()
-    progress(1, None, f"{what}...")
-    result = job()
-    progress(2, None, f"{what}: done in {time.monotonic() - began:.1f} s")
+    said = threading.Event()
+
+    def say_started() -> None:
+        said.set()
+        progress(1, None, f"{what}...")
+
+    timer = threading.Timer(after, say_started)
+    timer.daemon = True
+    timer.start()
+    try:
+        result = job()
+    finally:
+        timer.cancel()
+    if said.is_set():
+        timer.join()
+        progress(2, None, f"{what}: done in {time.monotonic() - began:.1f} s")
     return result

@@ -4,6 +4,7 @@ import imageio.v3 as iio
 import numpy as np
 import pytest
 from navexplain.sim.gif import encode_gif, write_gif
+from navexplain.sim.output import OutputError
 from PIL import Image
 
 
@@ -110,7 +111,7 @@ def test_a_failed_write_leaves_no_partial_gif(tmp_path, monkeypatch):
         raise OSError(28, "No space left on device")
 
     monkeypatch.setattr(os, "replace", broken_replace)
-    with pytest.raises(OSError, match="No space left on device"):
+    with pytest.raises(OutputError, match=r"cannot write .*run\.gif: the disk is full"):
         write_gif(tmp_path / "run.gif", flat_frames([(1, 2, 3), (4, 5, 6)]))
     assert os.listdir(tmp_path) == []
 

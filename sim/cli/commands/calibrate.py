@@ -73,7 +73,8 @@ def run(args: argparse.Namespace) -> int:
     verdict = ("good fit" if result.is_good_fit
                else f"BAD FIT: the physics do not follow the model (p < {SIGNIFICANCE})")
     text = "\n".join([
-        f"{result.trials} single-step trials on {len(result.cells)} open cells, seed "
+        f"{result.trials} single-step trial{'' if result.trials == 1 else 's'} on "
+        f"{len(result.cells)} open cell{'' if len(result.cells) == 1 else 's'}, seed "
         f"{args.seed}: {result.simulated_time:.0f} simulated seconds in "
         f"{result.wall_seconds:.1f} s",
         *rows,

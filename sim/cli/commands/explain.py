@@ -8,6 +8,7 @@ from navexplain.sim.cli.arguments import (
     add_json_argument,
     add_map_argument,
     add_preference_arguments,
+    long_job,
     preference_and_plan,
     print_result,
 )
@@ -34,7 +35,8 @@ def run(args: argparse.Namespace) -> int:
     from navexplain.sim.cli.commands.plan import plan_document
 
     preference, plan = preference_and_plan(args)
-    document = plan_document(plan)
+    document = long_job("computing the route's statistics", lambda: plan_document(plan),
+                        plan.mdp.grid_map)
     document["preference"] = preference.to_dict()
     if args.basic:
         text = basic_explanation(plan)

@@ -21,7 +21,6 @@ import argparse
 
 from navexplain.planning import (
     Action,
-    GridMDP,
     Objective,
     Plan,
     RouteStep,
@@ -29,13 +28,14 @@ from navexplain.planning import (
     nominal_route,
     reach_probability,
     route_statistics,
-    solve,
 )
 from navexplain.sim.cli.arguments import (
     add_json_argument,
     add_map_argument,
     add_objective_argument,
+    long_job,
     print_result,
+    solved,
 )
 
 HELP = "plan; print the nominal route and its statistics"
@@ -157,7 +157,8 @@ def plan_text(plan: Plan, document: dict) -> str:
 def run(args: argparse.Namespace) -> int:
     """Plan and print."""
     grid_map = load_map(args.map)
-    plan = solve(GridMDP(grid_map), Objective.parse(args.objective))
-    document = plan_document(plan)
+    plan = solved(grid_map, Objective.parse(args.objective))
+    document = long_job("computing the route's statistics", lambda: plan_document(plan),
+                        grid_map)
     print_result(args, document, plan_text(plan, document))
     return 0
