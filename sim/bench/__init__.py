@@ -17,19 +17,24 @@ import importlib
 import json
 import platform
 import sys
+import textwrap
 from collections.abc import Iterable
 from dataclasses import dataclass
 from typing import NamedTuple, TextIO
 
 import numpy as np
+from navexplain.sim.progress import Progress
 
 __all__ = ["DEFAULT_SIZES", "SECTIONS", "BenchOptions", "Row", "format_row", "run_sections",
            "verdict"]
 
 #: The sections, in the order they run.
 SECTIONS = ("planning", "simulation", "rendering")
-#: Map sizes N of the planning benchmarks (N x N random maps).
-DEFAULT_SIZES = (10, 50, 100, 200, 500, 1000)
+#: Map sizes N of the planning benchmarks (N x N random maps); 1000 only when asked
+#: (``--sizes 10,50,100,200,500,1000``), so that ``navexplain bench`` stays short.
+DEFAULT_SIZES = (10, 50, 100, 200, 500)
+#: The table's width: a row whose note does not fit has it on the lines below, indented.
+TABLE_WIDTH = 100
 
 
 @dataclass(frozen=True)
@@ -82,12 +87,18 @@ _COLUMNS = (("case", 24), ("size", 11), ("time", 10), ("peak MiB", 9), ("goal", 
 
 
 def format_row(row: Row) -> str:
-    """One table line for ``row``."""
+    """The table line for ``row``, at most ``TABLE_WIDTH`` wide (the note wrapped below)."""
     seconds = "-" if row.seconds is None else _format_seconds(row.seconds)
     peak = "-" if row.peak_mib is None else f"{row.peak_mib:.1f}"
     cells = (row.case, row.size, seconds, peak, row.goal, row.note)
-    return "  ".join(cell.ljust(width) for cell, (_, width) in zip(cells, _COLUMNS,
+    line = "  ".join(cell.ljust(width) for cell, (_, width) in zip(cells, _COLUMNS,
                                                                     strict=True)).rstrip()
+    if len(line) <= TABLE_WIDTH:
+        return line
+    measured = "  ".join(cell.ljust(width) for cell, (_, width) in zip(cells[:-1], _COLUMNS,
+                                                                        strict=False)).rstrip()
+    return "\n".join([measured, *textwrap.wrap(row.note, TABLE_WIDTH, initial_indent="    ",
+                                               subsequent_indent="    ")])
 
 
 def _format_seconds(seconds: float) -> str:
@@ -102,8 +113,11 @@ def _header() -> str:
 
 
 def run_sections(names: Iterable[str], options: BenchOptions, as_json: bool,
-                 out: TextIO = sys.stdout) -> dict:
+                 out: TextIO = sys.stdout, progress: Progress | None = None) -> dict:
     """Run the named sections; print a table as rows come (or JSON at the end).
+
+    ``progress`` is told of each row as it comes (``(n, None, "[section] case size: time")``),
+    for ``--json`` runs, whose output comes only at the end.
 
     Returns the JSON document: ``{"machine": {...}, "options": {...}, "sections":
     [{"name", "title", "rows": [Row as dict]}]}``.
@@ -124,6 +138,9 @@ def run_sections(names: Iterable[str], options: BenchOptions, as_json: bool,
             out.flush()
         for row in module.rows(options):
             section["rows"].append(row._asdict())
+            if progress is not None:
+                seconds = "-" if row.seconds is None else _format_seconds(row.seconds)
+                progress(len(section["rows"]), None, f"[{name}] {row.case} {row.size}: {seconds}")
             if not as_json:
                 out.write(format_row(row) + "\n")
                 out.flush()

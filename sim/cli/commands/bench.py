@@ -60,5 +60,7 @@ def run(args: argparse.Namespace) -> int:
     options = BenchOptions(sizes=args.sizes, peers=args.peers,
                            peer_max_size=args.peer_max_size, seed=args.seed,
                            repeat=args.repeat)
-    run_sections(names, options, args.json)
+    from navexplain.sim.cli.progress import StderrProgress
+
+    run_sections(names, options, args.json, progress=StderrProgress() if args.json else None)
     return 0
