@@ -43,12 +43,11 @@ def _label(path: Path, given: bool) -> str:
     return f"--out {shown}" if given else f"the output folder {shown}"
 
 
-def prepare_output_folder(folder: str | Path, force: bool = False, *,
-                          given: bool = True) -> Path:
+def prepare_output_folder(folder: str | Path, *, given: bool = True) -> Path:
     """Create ``folder`` (and parents) for a run's files and check it can be written.
 
-    ``force`` is accepted for the callers that check the run files themselves; the check of
-    earlier results is made under the claim (``run_output_folder``).
+    The check for earlier results is made under the run's claim (``run_output_folder``);
+    ``given`` says whether the user gave the folder (``--out``), for the messages.
 
     Raises:
         OutputError: when it is a file, or cannot be created or written.
@@ -201,7 +200,7 @@ def run_output_folder(folder: str | Path | None, force: bool = False, *,
         created = [path, *([DEFAULT_PARENT] if _only_child(DEFAULT_PARENT, path) else [])]
     claim = _Claim(path, _label(path, given))
     try:
-        path = prepare_output_folder(folder if given else path, force, given=given)
+        path = prepare_output_folder(folder if given else path, given=given)
         claim.acquire()
         if claim.stale_owner:
             print(f"navexplain: note: {claim.label}: a run (process {claim.stale_owner}) was "
