@@ -29,6 +29,7 @@ import numpy as np
 from navexplain.planning import MOVES, GridMap, GridMDP, SlipKind, TransitionModel, parse_map
 from navexplain.planning.errors import NavexplainError
 from navexplain.sim.execution import Simulation
+from navexplain.sim.progress import Progress
 from navexplain.sim.robot import TIME_STEP
 from navexplain.sim.scene import action_heading, cell_center
 
@@ -212,7 +213,8 @@ class CalibrationResult:
 
 
 def calibrate(trials: int, seed: int, transition_model: TransitionModel | None = None,
-              grid_map: GridMap | None = None, time_step: float = TIME_STEP) -> CalibrationResult:
+              grid_map: GridMap | None = None, time_step: float = TIME_STEP,
+              progress: Progress | None = None) -> CalibrationResult:
     """Run ``trials`` single-step physics trials and test them against the transition model.
 
     Args:
@@ -221,6 +223,7 @@ def calibrate(trials: int, seed: int, transition_model: TransitionModel | None =
         transition_model: the model to test (default: 0.8 and an even split).
         grid_map: where to run (default: ``ARENA``); trials use its open cells.
         time_step: the physics tick, in seconds.
+        progress: told ``(n, trials, "calibration trials")`` after each trial.
 
     Raises:
         CalibrationError: when ``trials`` is not from 1 to ``MAX_TRIALS``, ``seed`` is
@@ -253,6 +256,8 @@ def calibrate(trials: int, seed: int, transition_model: TransitionModel | None =
             step = simulation.step(trial, cell, action, rng)
             observed[step.outcome.slip] += 1
             disagreements += step.outcome.cell != step.drawn.next_state
+            if progress is not None:
+                progress(trial + 1, trials, "calibration trials")
         simulated_time = simulation.robot.time
     wall_seconds = time.perf_counter() - began
     probabilities = mdp.transition_model.outcome_probabilities()

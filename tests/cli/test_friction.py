@@ -104,6 +104,15 @@ def test_calibrate_counts_one_open_cell_in_the_singular(tmp_path, cli):
     result = cli.run("calibrate", "--trials", "1", "--map", "room.toml", cwd=tmp_path)
     assert result.returncode in (0, 1), result.stderr  # one trial: the fit may be bad
     assert result.stdout.startswith("1 single-step trial on 1 open cell, seed 0:")
+    assert result.stderr == "calibration trials 1/1\n"
+
+
+def test_calibrate_json_reports_its_trials_on_stderr(tmp_path, cli):
+    result = cli.run("calibrate", "--trials", "30", "--json", cwd=tmp_path)
+    assert result.returncode in (0, 1), result.stderr
+    assert json.loads(result.stdout)["trials"] == 30
+    lines = result.stderr.splitlines()
+    assert lines[0] == "calibration trials 1/30" and lines[-1] == "calibration trials 30/30"
 
 
 # -- the reporter itself ----------------------------------------------------------------------

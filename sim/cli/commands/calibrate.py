@@ -62,10 +62,11 @@ def parse_model(success_probability: float, split: str) -> TransitionModel:
 def run(args: argparse.Namespace) -> int:
     """Calibrate and report; exit 1 on a bad fit."""
     from navexplain.sim.calibration import SIGNIFICANCE, calibrate
+    from navexplain.sim.cli.progress import StderrProgress
 
     model = parse_model(args.success_probability, args.split)
     grid_map = load_map(args.map) if args.map else None
-    result = calibrate(args.trials, args.seed, model, grid_map)
+    result = calibrate(args.trials, args.seed, model, grid_map, progress=StderrProgress())
     expected = result.expected
     rows = [f"  {'outcome':<9}{'observed':>9}{'expected':>10}{'model p':>9}"]
     rows += [f"  {slip.value:<9}{result.observed[slip]:>9}{expected[slip]:>10.1f}"
