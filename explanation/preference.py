@@ -24,7 +24,8 @@ from dataclasses import replace as _replace_fields
 from navexplain.explanation.errors import PreferenceError, quoted, shortened, suggestion
 from navexplain.planning import GridMap, Objective
 
-__all__ = ["Corpus", "Locality", "LocalityKind", "Preference", "Specificity", "resolve_place"]
+__all__ = ["DEFAULTS", "ELEMENTS", "Corpus", "Locality", "LocalityKind", "Preference",
+           "Specificity", "resolve_place"]
 
 
 class Specificity(enum.Enum):
@@ -230,15 +231,12 @@ class Locality:
             resolve_place(self.end, grid_map)
 
 
-_ELEMENTS = ("objective", "locality", "specificity", "corpus")
-
-
 def _check_element_names(names: Iterable[str]) -> None:
     """Raise PreferenceError for the first of ``names`` that is not a preference element."""
-    unknown = [name for name in names if name not in _ELEMENTS]
+    unknown = [name for name in names if name not in ELEMENTS]
     if unknown:
         raise PreferenceError(f"unknown preference element '{unknown[0]}'"
-                              f"{suggestion(unknown[0], _ELEMENTS)}")
+                              f"{suggestion(unknown[0], ELEMENTS)}")
 
 
 @dataclass(frozen=True)
@@ -262,10 +260,12 @@ class Preference:
                 f"{self.corpus.value})")
 
     @classmethod
-    def parse(cls, objective: str | Objective = "shortest", locality: str | Locality = "global",
-              specificity: str | Specificity = "all", corpus: str | Corpus = "concrete",
+    def parse(cls, objective: str | Objective | None = None, locality: str | Locality | None = None,
+              specificity: str | Specificity | None = None, corpus: str | Corpus | None = None,
               grid_map: GridMap | None = None) -> Preference:
         """The preference written as the spec's strings (enum members are accepted too).
+
+        An element left out (None) takes its default, the dataclass field's.
 
         Raises:
             PreferenceError: naming the element that is wrong, what is allowed, and the
@@ -276,10 +276,11 @@ class Preference:
             {'objective': 'safest', 'locality': 'global', 'specificity': 'critical', \
 'corpus': 'landmark'}
         """
-        return cls(_parse_enum(Objective, objective, "objective"),
-                   Locality.parse(locality, grid_map),
-                   _parse_enum(Specificity, specificity, "specificity"),
-                   _parse_enum(Corpus, corpus, "corpus"))
+        default = _DEFAULT
+        return cls(_parse_enum(Objective, objective or default.objective, "objective"),
+                   Locality.parse(locality or default.locality, grid_map),
+                   _parse_enum(Specificity, specificity or default.specificity, "specificity"),
+                   _parse_enum(Corpus, corpus or default.corpus, "corpus"))
 
     def replace(self, grid_map: GridMap | None = None, **changes: object) -> Preference:
         """A copy with some elements changed (strings or enum members), validated as ``parse``.
@@ -301,3 +302,10 @@ class Preference:
         """The four elements as the spec's strings; ``Preference.parse(**d)`` round trips."""
         return {"objective": self.objective.value, "locality": str(self.locality),
                 "specificity": self.specificity.value, "corpus": self.corpus.value}
+
+
+_DEFAULT = Preference()
+#: The preference elements, in the paper's order (rho = (ob, lo, sp, co)).
+ELEMENTS: tuple[str, ...] = tuple(_DEFAULT.to_dict())
+#: Each element's default as the spec's string: the ``Preference`` fields' defaults.
+DEFAULTS: dict[str, str] = _DEFAULT.to_dict()

@@ -25,6 +25,7 @@ from dataclasses import dataclass
 from navexplain.explanation.errors import PreferenceError
 from navexplain.explanation.explain import Explanation, explain
 from navexplain.explanation.preference import (
+    ELEMENTS,
     Locality,
     LocalityKind,
     Preference,
@@ -34,7 +35,6 @@ from navexplain.explanation.preference import (
 from navexplain.planning import GridMap, Plan, nominal_route, route_statistics
 
 __all__ = [
-    "ELEMENTS",
     "Conflict",
     "ConflictKind",
     "PlanConflict",
@@ -46,9 +46,6 @@ __all__ = [
     "route_arrows",
     "route_cells",
 ]
-
-#: The elements of the preference tuple, in the paper's order.
-ELEMENTS = ("objective", "locality", "specificity", "corpus")
 
 #: How many alternative settings an empty explanation suggests at most.
 MAX_SUGGESTIONS = 3

@@ -14,17 +14,13 @@ import re
 from collections.abc import Callable
 from dataclasses import dataclass
 
-from navexplain.explanation.dialogue.conflicts import ELEMENTS, explanation_or_reason, route_cells
+from navexplain.explanation.dialogue.conflicts import explanation_or_reason, route_cells
 from navexplain.explanation.errors import PreferenceError, suggestion
-from navexplain.explanation.preference import Corpus, Preference, Specificity
+from navexplain.explanation.preference import DEFAULTS, ELEMENTS, Corpus, Preference, Specificity
 from navexplain.planning import GridMap, Objective, Plan, route_statistics
 
-__all__ = ["DEFAULTS", "Choice", "Prompt", "element_prompt", "parse_changes", "parse_element",
+__all__ = ["Choice", "Prompt", "element_prompt", "parse_changes", "parse_element",
            "route_summary", "yes_no_prompt"]
-
-#: The spec's default preference, offered as each elicitation menu's default.
-DEFAULTS = {"objective": "shortest", "locality": "global", "specificity": "all",
-            "corpus": "concrete"}
 
 #: A reply picking a choice by number: ASCII digits ("²" is a digit to ``str.isdigit`` but
 #: not to ``int``), few enough for ``int`` (which refuses more than 4300).

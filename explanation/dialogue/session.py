@@ -28,7 +28,6 @@ from __future__ import annotations
 from collections.abc import Mapping
 
 from navexplain.explanation.dialogue.conflicts import (
-    ELEMENTS,
     Conflict,
     ConflictKind,
     PlanConflict,
@@ -48,7 +47,7 @@ from navexplain.explanation.dialogue.menus import (
 )
 from navexplain.explanation.dialogue.transcript import Message, Role, State, Turn, UpdateRecord
 from navexplain.explanation.errors import PreferenceError, QuestionError
-from navexplain.explanation.preference import Preference
+from navexplain.explanation.preference import ELEMENTS, Preference
 from navexplain.explanation.questions import answer, questions
 from navexplain.planning import GridMap, GridMDP, Objective, Plan, TransitionModel, solve
 

@@ -33,11 +33,11 @@ from collections.abc import Callable
 from dataclasses import dataclass
 from pathlib import Path
 
-from navexplain.explanation.dialogue.conflicts import ELEMENTS
-from navexplain.explanation.dialogue.menus import DEFAULTS, parse_element
+from navexplain.explanation.dialogue.menus import parse_element
 from navexplain.explanation.dialogue.session import Session, State
 from navexplain.explanation.dialogue.transcript import Turn
 from navexplain.explanation.errors import PreferenceError, quoted, suggestion
+from navexplain.explanation.preference import DEFAULTS, ELEMENTS
 from navexplain.planning import GridMap, NavexplainError, UnreachableDestinationError, load_map
 
 __all__ = ["SessionFile", "SessionFileError", "SessionStep", "StepKind", "load_session_file",

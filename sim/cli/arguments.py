@@ -6,6 +6,9 @@ import argparse
 import json
 import sys
 
+from navexplain.explanation.preference import DEFAULTS, ELEMENTS, Corpus, Specificity
+from navexplain.planning import Objective
+
 __all__ = [
     "add_json_argument",
     "add_map_argument",
@@ -19,7 +22,10 @@ __all__ = [
     "seed",
 ]
 
-OBJECTIVES = ("shortest", "safest", "balanced")
+#: The choices of each enumerated flag, from the enums themselves.
+OBJECTIVES = tuple(member.value for member in Objective)
+SPECIFICITIES = tuple(member.value for member in Specificity)
+CORPORA = tuple(member.value for member in Corpus)
 
 
 def add_map_argument(parser: argparse.ArgumentParser) -> None:
@@ -30,12 +36,18 @@ def add_map_argument(parser: argparse.ArgumentParser) -> None:
 
 def add_objective_argument(parser: argparse.ArgumentParser, asked: bool = False) -> None:
     """``--objective`` (with ``asked``: no default, the dialogue asks when it is not given)."""
-    parser.add_argument("--objective", default=None if asked else "shortest", choices=OBJECTIVES,
-                        help=f"what the plan optimises ({_default('shortest', asked)})")
+    parser.add_argument("--objective", default=_flag_default("objective", asked),
+                        choices=OBJECTIVES,
+                        help=f"what the plan optimises ({_default('objective', asked)})")
 
 
-def _default(value: str, asked: bool) -> str:
-    return "asked in the dialogue when not given" if asked else f"default: {value}"
+def _flag_default(element: str, asked: bool) -> str | None:
+    """The element's default, or None when the dialogue asks for it (``asked``)."""
+    return None if asked else DEFAULTS[element]
+
+
+def _default(element: str, asked: bool) -> str:
+    return "asked in the dialogue when not given" if asked else f"default: {DEFAULTS[element]}"
 
 
 def add_preference_arguments(parser: argparse.ArgumentParser, asked: bool = False) -> None:
@@ -44,16 +56,15 @@ def add_preference_arguments(parser: argparse.ArgumentParser, asked: bool = Fals
     With ``asked`` (``chat``), an element not given is None, and the dialogue asks for it.
     """
     add_objective_argument(parser, asked)
-    parser.add_argument("--locality", default=None if asked else "global",
+    parser.add_argument("--locality", default=_flag_default("locality", asked),
                         help="global | segment:FROM-TO | region:NAME | position:CELL "
-                             f"({_default('global', asked)})")
-    parser.add_argument("--specificity", default=None if asked else "all",
-                        choices=("all", "critical"),
+                             f"({_default('locality', asked)})")
+    parser.add_argument("--specificity", default=_flag_default("specificity", asked),
+                        choices=SPECIFICITIES,
                         help="every state, or only the start, landmarks and destination "
-                             f"({_default('all', asked)})")
-    parser.add_argument("--corpus", default=None if asked else "concrete",
-                        choices=("concrete", "landmark", "egocentric"),
-                        help=f"the vocabulary of the sentences ({_default('concrete', asked)})")
+                             f"({_default('specificity', asked)})")
+    parser.add_argument("--corpus", default=_flag_default("corpus", asked), choices=CORPORA,
+                        help=f"the vocabulary of the sentences ({_default('corpus', asked)})")
 
 
 def seed(text: str) -> int:
@@ -82,7 +93,6 @@ def preset_from_flags(args: argparse.Namespace, grid_map) -> dict[str, str]:
     Raises:
         PreferenceError: naming the flag, e.g. ``--locality: unknown region 'x'; ...``.
     """
-    from navexplain.explanation.dialogue.conflicts import ELEMENTS
     from navexplain.explanation.dialogue.menus import parse_element
     from navexplain.explanation.errors import PreferenceError
 
