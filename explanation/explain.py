@@ -69,6 +69,9 @@ class Sentence:
         prefix = "(off route) " if self.off_route else ""
         return f"{prefix}The robot {self.action_words} {self.place_words}."
 
+    def __str__(self) -> str:
+        return self.text
+
 
 @dataclass(frozen=True)
 class Explanation:
@@ -89,6 +92,10 @@ class Explanation:
     def texts(self) -> list[str]:
         """The rendered sentences."""
         return [sentence.text for sentence in self.sentences]
+
+    def __str__(self) -> str:
+        """The numbered sentences, one a line: ``1. The robot moves east in grid 12.``."""
+        return "\n".join(f"{number}. {text}" for number, text in enumerate(self.texts(), 1))
 
     @property
     def is_empty(self) -> bool:

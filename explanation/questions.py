@@ -65,6 +65,9 @@ class Answer:
     kind: QuestionKind
     details: dict = field(default_factory=dict)
 
+    def __str__(self) -> str:
+        return self.text
+
 
 def answer(question: str, plan: Plan, preference: Preference) -> Answer:
     """Answer one question about ``plan`` in the words of ``preference.corpus``.

@@ -31,6 +31,7 @@ from navexplain.planning.solver import Plan, evaluate_policy, solve
 from navexplain.planning.statistics import (
     RouteStatistics,
     RouteStep,
+    format_route,
     nominal_route,
     policy_values,
     reach_probability,
@@ -59,6 +60,7 @@ __all__ = [
     "bundled_map_names",
     "evaluate_policy",
     "format_map",
+    "format_route",
     "load_map",
     "nominal_route",
     "parse_map",

@@ -39,7 +39,7 @@ import numpy as np
 from navexplain.planning.errors import PolicyError, UnreachableDestinationError
 from navexplain.planning.iteration import converge, slip_tables, use_kernel
 from navexplain.planning.mdp import Action, GridMDP, Objective, SlipKind
-from navexplain.planning.statistics import policy_values
+from navexplain.planning.statistics import RouteStep, format_route, nominal_route, policy_values
 
 __all__ = ["RESIDUAL_TOLERANCE", "TIE_TOLERANCE", "Plan", "evaluate_policy", "solve"]
 
@@ -88,14 +88,24 @@ class Plan:
         """Whether the destination is reachable from ``cell``."""
         return bool(np.isfinite(self.values[int(cell)]))
 
+    @property
+    def route(self) -> tuple[RouteStep, ...]:
+        """The nominal route from the start, every move to its intended cell."""
+        return nominal_route(self.mdp, self.policy)
 
-def solve(mdp: GridMDP, objective: Objective, crowd_weight: float | None = None, *,
+    def __str__(self) -> str:
+        """``safest plan on paper: 20E 21E 22N ... 4stop``: the objective and the route."""
+        route = format_route(self.route)
+        return f"{self.objective.value} plan on {self.mdp.grid_map.name}: {route}"
+
+
+def solve(mdp: GridMDP, objective: Objective | str, crowd_weight: float | None = None, *,
           tolerance: float = RESIDUAL_TOLERANCE, kernel: bool | None = None) -> Plan:
     """The optimal plan for ``objective`` (crowd weight: the objective's default if None).
 
     Args:
         mdp: the MDP.
-        objective: what to minimise.
+        objective: what to minimise (an ``Objective`` or its name, e.g. ``"safest"``).
         crowd_weight: the weight ``w`` of R2 (default: the objective's).
         tolerance: stop when the Bellman residual is at most this (absolute, in (0, 1)).
         kernel: use the compiled kernel (True), NumPy (False), or decide by map size (None).
@@ -103,6 +113,7 @@ def solve(mdp: GridMDP, objective: Objective, crowd_weight: float | None = None,
     Raises:
         UnreachableDestinationError: when the start cannot reach the destination.
     """
+    objective = Objective.parse(objective) if isinstance(objective, str) else objective
     weight = objective.default_crowd_weight if crowd_weight is None else float(crowd_weight)
     if weight < 0:
         raise ValueError(f"crowd_weight must be non-negative, got {weight}")
@@ -117,7 +128,7 @@ def solve(mdp: GridMDP, objective: Objective, crowd_weight: float | None = None,
                 error_bound=residual / (1.0 - residual))
 
 
-def evaluate_policy(mdp: GridMDP, policy: object, objective: Objective,
+def evaluate_policy(mdp: GridMDP, policy: object, objective: Objective | str,
                     crowd_weight: float | None = None, *, kernel: bool | None = None) -> Plan:
     """Evaluate a policy from elsewhere (e.g. a user's RL agent) for ``objective``.
 
@@ -126,7 +137,7 @@ def evaluate_policy(mdp: GridMDP, policy: object, objective: Objective,
         policy: one action per cell, as an array of shape ``(num_rows, num_cols)`` or
             ``(num_cells,)``, of ``Action``, action names ("north", "n") or codes; entries
             on obstacles and unreachable cells are ignored.
-        objective: the objective whose costs to evaluate.
+        objective: the objective whose costs to evaluate (an ``Objective`` or its name).
         crowd_weight: the R2 weight (default: the objective's).
         kernel: as in ``solve``.
 
@@ -137,9 +148,11 @@ def evaluate_policy(mdp: GridMDP, policy: object, objective: Objective,
 
     Raises:
         PolicyError: when the shape does not fit, an entry is not an action, the policy
-            stops outside the destination, or it does not reach the destination from the
-            start with probability 1.
+            stops outside the destination, does not reach the destination from the start
+            with probability 1, or its nominal route (every move as intended, the route
+            an explanation tells) runs in a circle.
     """
+    objective = Objective.parse(objective) if isinstance(objective, str) else objective
     weight = objective.default_crowd_weight if crowd_weight is None else float(crowd_weight)
     reachable = _reachable(mdp)
     codes = _policy_codes(mdp, policy, reachable)
@@ -148,6 +161,7 @@ def evaluate_policy(mdp: GridMDP, policy: object, objective: Objective,
         raise PolicyError("the policy does not reach the destination from the start with "
                           "probability 1: it can get stuck in a loop it never leaves; "
                           "check the moves that lead away from the destination")
+    nominal_route(mdp, codes)  # refuses a route that runs in a circle, as explaining it would
     q_values = _q_values(mdp, values, weight, reachable)
     optimal_values = solve(mdp, objective, weight, kernel=kernel).values
     optimal = bool(np.allclose(values[reachable], optimal_values[reachable], rtol=1e-7))

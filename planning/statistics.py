@@ -17,6 +17,7 @@ over the expected number of steps).
 
 from __future__ import annotations
 
+from collections.abc import Sequence
 from typing import NamedTuple
 
 import numpy as np
@@ -25,8 +26,10 @@ from navexplain.planning.iteration import converge, slip_tables, use_kernel
 from navexplain.planning.mdp import Action, GridMDP
 
 __all__ = [
+    "ROUTE_TEXT_LIMIT",
     "RouteStatistics",
     "RouteStep",
+    "format_route",
     "nominal_route",
     "policy_values",
     "reach_probability",
@@ -45,6 +48,31 @@ class RouteStep(NamedTuple):
 
     cell: int
     action: Action
+
+    def __str__(self) -> str:
+        """The spec's route notation: ``20E`` (cell and the move's initial), ``4stop``."""
+        return f"{self.cell}{'stop' if self.action is Action.STOP else self.action.name[0]}"
+
+
+#: Routes longer than this are written by their ends (see ``format_route``).
+ROUTE_TEXT_LIMIT = 40
+
+
+def format_route(route: Sequence[RouteStep], limit: int = ROUTE_TEXT_LIMIT) -> str:
+    """A route as the spec's table writes it: ``20E 21E 22N 17N 12E 13N 8E 9N 4stop``.
+
+    A route of more than ``limit`` states shows its first and last ``limit // 4``, with
+    the number left out between them.
+
+    Example:
+        >>> format_route([RouteStep(20, Action.EAST), RouteStep(21, Action.STOP)])
+        '20E 21stop'
+    """
+    words = [str(step) for step in route]
+    if len(words) > limit:
+        keep = limit // 4
+        words[keep:-keep] = [f"... ({len(words) - 2 * keep} more) ..."]
+    return " ".join(words)
 
 
 class RouteStatistics(NamedTuple):

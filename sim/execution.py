@@ -137,9 +137,8 @@ class ExecutionResult:
         reached_destination: whether the run ended with ``stop`` at the destination.
         simulated_time: simulated seconds of the whole run.
         physics_seconds: wall-clock seconds the physics loop took (not in the trace).
-        frame_count: frames rendered for ``run.gif`` (0 without a GIF); the file may hold
-            fewer, as identical consecutive frames are merged into one longer frame.
         files: name -> path of every file written.
+        frames: the captioned frames, ``(height, width, 3)`` uint8 RGB (none without ``gif``).
     """
 
     steps: tuple[TraceStep, ...]
@@ -147,8 +146,15 @@ class ExecutionResult:
     reached_destination: bool
     simulated_time: float
     physics_seconds: float
-    frame_count: int
     files: dict[str, Path]
+    frames: tuple[np.ndarray, ...] = ()
+
+    @property
+    def frame_count(self) -> int:
+        """Frames rendered (0 without ``gif``); ``run.gif`` may hold fewer, as identical
+        consecutive frames are merged into one longer frame.
+        """
+        return len(self.frames)
 
     @property
     def speed_up(self) -> float:
@@ -329,8 +335,9 @@ def execute_plan(plan: Plan, preference: Preference, out_dir: str | Path | None,
             if missing (the command line checks it first with ``prepare_output_folder``).
             None writes nothing (benchmarks, tests).
         seed: the seed of the slip draws; the same seed gives the same trace, byte for byte.
-        gif: render ``run.gif`` (frames every ``frame_interval`` simulated seconds, each
-            captioned with the narration of the step it shows).
+        gif: render the frames (every ``frame_interval`` simulated seconds, each captioned
+            with the narration of the step it shows) into the result's ``frames``, and into
+            ``run.gif`` when there is an ``out_dir``.
         progress: ``progress(index, total_or_None, message)`` per step, then per frame.
         max_steps: the step cap (see ``Simulation.run``).
         time_step: the physics tick, in seconds.
@@ -348,8 +355,7 @@ def execute_plan(plan: Plan, preference: Preference, out_dir: str | Path | None,
     if folder is not None:
         folder.mkdir(parents=True, exist_ok=True)
     with Simulation(plan.mdp, time_step) as simulation:
-        recorder = (_FrameRecorder(simulation.robot, frame_interval)
-                    if gif and folder is not None else None)
+        recorder = _FrameRecorder(simulation.robot, frame_interval) if gif else None
         simulation.robot.on_tick = recorder.record if recorder else None
         began = time.perf_counter()
         steps = simulation.run(plan, seed, max_steps, progress,
@@ -358,12 +364,12 @@ def execute_plan(plan: Plan, preference: Preference, out_dir: str | Path | None,
         simulation.robot.on_tick = None
         narration = narrate([step.executed_step for step in steps], plan, preference)
         files: dict[str, Path] = {}
-        frame_count = 0
-        if folder is not None and recorder is not None:
+        frames: list[np.ndarray] = []
+        if recorder is not None:
             frames = list(_captioned_frames(simulation, plan, recorder.samples, narration,
                                             progress, render_options))
+        if folder is not None and frames:
             write_gif(folder / "run.gif", frames, fps=1.0 / frame_interval)
-            frame_count = len(frames)
             files["run.gif"] = folder / "run.gif"
     if folder is not None:
         atomic_write_json(folder / "trace.json", trace_document(plan, seed, steps, time_step))
@@ -375,7 +381,7 @@ def execute_plan(plan: Plan, preference: Preference, out_dir: str | Path | None,
         steps=steps, narration=narration,
         reached_destination=_reached(steps),
         simulated_time=steps[-1].end_time if steps else 0.0, physics_seconds=physics_seconds,
-        frame_count=frame_count, files=files)
+        files=files, frames=tuple(frames))
 
 
 def _captioned_frames(simulation: Simulation, plan: Plan, samples: Sequence[FrameSample],

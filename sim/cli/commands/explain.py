@@ -42,11 +42,10 @@ def run(args: argparse.Namespace) -> int:
         print_result(args, document, text)
         return 0
     coverage = Coverage(args.coverage)
-    sentences = explain(plan, preference, coverage).texts()
-    document.update(basic=False, coverage=coverage.value, sentences=sentences)
-    if sentences:
-        text = "\n".join(f"{number}. {sentence}"
-                         for number, sentence in enumerate(sentences, start=1))
+    explanation = explain(plan, preference, coverage)
+    document.update(basic=False, coverage=coverage.value, sentences=explanation.texts())
+    if not explanation.is_empty:
+        text = str(explanation)
     else:
         text = (f"Nothing to explain: no state of the {preference.objective.value} plan's "
                 f"{'route' if coverage is Coverage.NOMINAL else 'walk'} matches locality "

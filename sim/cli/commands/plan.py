@@ -25,6 +25,7 @@ from navexplain.planning import (
     Objective,
     Plan,
     RouteStep,
+    format_route,
     load_map,
     nominal_route,
     reach_probability,
@@ -86,23 +87,6 @@ def plan_document(plan: Plan) -> dict:
     }
 
 
-#: Routes longer than this are shown by their ends in text (``--json`` has them whole).
-ROUTE_TEXT_LIMIT = 40
-
-
-def route_text(route: list[dict]) -> str:
-    """A route as the spec's table writes it: ``20E 21E 22N ... 4stop``.
-
-    A route of more than ``ROUTE_TEXT_LIMIT`` states shows its first and last 10, with
-    the number left out between them.
-    """
-    words = ["stop" if step["action"] == "stop" else step["action"][0].upper() for step in route]
-    cells = [f"{step['cell']}{word}" for step, word in zip(route, words, strict=True)]
-    if len(cells) > ROUTE_TEXT_LIMIT:
-        cells[10:-10] = [f"... ({len(cells) - 20} more) ..."]
-    return " ".join(cells)
-
-
 def draw_route(plan: Plan, route: tuple[RouteStep, ...] | None = None) -> str:
     """The map and, beside it, the nominal route drawn as arrows (^ v > <).
 
@@ -143,7 +127,7 @@ def plan_text(plan: Plan, document: dict) -> str:
     return "\n".join([
         f"{grid_map.name} ({grid_map.num_rows}x{grid_map.num_cols}), {objective}: from "
         f"{_place(plan, document['start'])} to {_place(plan, document['destination'])}",
-        f"route: {route_text(document['route'])}",
+        f"route: {format_route(plan.route)}",
         f"expected steps {document['expected_steps']:.3f} (nominal route "
         f"{document['nominal_steps']}), expected crowded entries "
         f"{document['expected_crowded']:.3f} (nominal route {document['nominal_crowded']})",
