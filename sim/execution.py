@@ -151,8 +151,9 @@ class ExecutionResult:
 
     @property
     def frame_count(self) -> int:
-        """Frames rendered (0 without ``gif``); ``run.gif`` may hold fewer, as identical
-        consecutive frames are merged into one longer frame.
+        """Frames rendered (0 without ``gif``).
+
+        ``run.gif`` may hold fewer: identical consecutive frames merge into a longer one.
         """
         return len(self.frames)
 
