@@ -3,7 +3,12 @@
 Imports ``planning`` only (no PyBullet).
 """
 
-from navexplain.explanation.errors import PreferenceError, QuestionError
+from navexplain.explanation.errors import (
+    PreferenceError,
+    QuestionError,
+    SessionError,
+    SessionFileError,
+)
 from navexplain.explanation.explain import (
     Coverage,
     Explanation,
@@ -35,6 +40,8 @@ __all__ = [
     "QuestionError",
     "QuestionKind",
     "Sentence",
+    "SessionError",
+    "SessionFileError",
     "Specificity",
     "answer",
     "basic_explanation",

@@ -1,4 +1,8 @@
-"""The explanation layer's user mistakes, subclasses of planning's ``NavexplainError``."""
+"""Every exception of the explanation layer, the dialogue's included.
+
+All subclass planning's ``NavexplainError``, so a caller catches a user's mistake with one
+class.
+"""
 
 from __future__ import annotations
 
@@ -7,7 +11,8 @@ from collections.abc import Iterable
 
 from navexplain.planning.errors import NavexplainError, shortened
 
-__all__ = ["PreferenceError", "QuestionError", "quoted", "shortened", "suggestion"]
+__all__ = ["NavexplainError", "PreferenceError", "QuestionError", "SessionError",
+           "SessionFileError", "quoted", "shortened", "suggestion"]
 
 
 class PreferenceError(NavexplainError):
@@ -16,6 +21,14 @@ class PreferenceError(NavexplainError):
 
 class QuestionError(NavexplainError):
     """A question does not follow any template the system can answer."""
+
+
+class SessionError(PreferenceError):
+    """A reply was given to a dialogue session that is already finalized."""
+
+
+class SessionFileError(NavexplainError):
+    """A session file is unreadable or malformed; the message names the file and field."""
 
 
 def suggestion(word: str, allowed: Iterable[str]) -> str:

@@ -46,16 +46,12 @@ from navexplain.explanation.dialogue.menus import (
     yes_no_prompt,
 )
 from navexplain.explanation.dialogue.transcript import Message, Role, State, Turn, UpdateRecord
-from navexplain.explanation.errors import PreferenceError, QuestionError
+from navexplain.explanation.errors import PreferenceError, QuestionError, SessionError
 from navexplain.explanation.preference import ELEMENTS, Preference
 from navexplain.explanation.questions import answer, questions
 from navexplain.planning import GridMap, GridMDP, Objective, Plan, TransitionModel, solve
 
 __all__ = ["Message", "Role", "Session", "SessionError", "State", "Turn", "UpdateRecord"]
-
-
-class SessionError(PreferenceError):
-    """A reply was given to a session that is already finalized."""
 
 
 def _sentence(text: str) -> str:

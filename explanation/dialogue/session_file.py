@@ -36,7 +36,7 @@ from pathlib import Path
 from navexplain.explanation.dialogue.menus import parse_element
 from navexplain.explanation.dialogue.session import Session, State
 from navexplain.explanation.dialogue.transcript import Turn
-from navexplain.explanation.errors import PreferenceError, quoted, suggestion
+from navexplain.explanation.errors import PreferenceError, SessionFileError, quoted, suggestion
 from navexplain.explanation.preference import DEFAULTS, ELEMENTS
 from navexplain.planning import GridMap, NavexplainError, UnreachableDestinationError, load_map
 
@@ -48,10 +48,6 @@ TurnCallback = Callable[[Session, "str | None", Turn], None]
 
 _TOP_KEYS = ("map", "seed", "preference", "steps")
 _STEP_KEYS = ("ask", "update", "confirm", "finish")
-
-
-class SessionFileError(NavexplainError):
-    """A session file is unreadable or malformed; the message names the file and field."""
 
 
 class StepKind(enum.Enum):

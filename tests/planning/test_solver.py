@@ -198,13 +198,30 @@ def test_a_policy_given_as_words_on_the_grid(paper_mdp, shortest_plan):
 
 @BACKENDS
 def test_a_proper_but_poor_policy_is_evaluated_exactly(kernel):
-    # S . D with west in cell 1 and east in cell 0: the robot shuttles until a back slip
-    # in cell 1 (0.05) carries it to D. x0 = 1 + 0.8 x1 + 0.2 x0 and
-    # x1 = 1 + 0.8 x0 + 0.15 x1 give x1 = 40, x0 = 41.25.
-    mdp = corridor("S . D")
-    plan = evaluate_policy(mdp, ["east", "west", "stop"], Objective.SHORTEST, kernel=kernel)
-    assert plan.values.tolist() == pytest.approx([41.25, 40.0, 0.0], rel=1e-9)
+    # The long way round the bottom row: 0 south, 3 east, 4 east, 5 north, 2 stop. Its
+    # values solve x = 1 + P x (x(D) = 0), here by a dense solve of (I - P) x = 1.
+    mdp = corridor("S . D\n. . .")
+    policy = ["south", "north", "stop", "east", "east", "north"]
+    plan = evaluate_policy(mdp, policy, Objective.SHORTEST, kernel=kernel)
+    acting = [0, 1, 3, 4, 5]
+    matrix = np.eye(len(acting))
+    for row, cell in enumerate(acting):
+        for target, probability in mdp.successor_distribution(cell, plan.action(cell)).items():
+            if target in acting:
+                matrix[row, acting.index(target)] -= probability
+    expected = np.linalg.solve(matrix, np.ones(len(acting)))
+    assert plan.values[acting].tolist() == pytest.approx(expected.tolist(), rel=1e-9)
+    assert [step.cell for step in plan.route] == [0, 3, 4, 5, 2]
     assert not plan.optimal
+
+
+@BACKENDS
+def test_a_policy_whose_nominal_route_runs_in_a_circle_is_refused_as_explain_would(kernel):
+    # S . D with east in cell 0 and west in cell 1: slips carry the robot to D in the end
+    # (its values are finite), but the route an explanation tells never gets there.
+    mdp = corridor("S . D")
+    with pytest.raises(PolicyError, match="nominal route runs in a circle at cell 0"):
+        evaluate_policy(mdp, ["east", "west", "stop"], Objective.SHORTEST, kernel=kernel)
 
 
 @BACKENDS
