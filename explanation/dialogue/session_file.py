@@ -36,11 +36,11 @@ from collections.abc import Callable
 from dataclasses import dataclass
 from pathlib import Path
 
-from navexplain.explanation.dialogue.conflicts import ELEMENTS
-from navexplain.explanation.dialogue.menus import DEFAULTS, parse_element
+from navexplain.explanation.dialogue.menus import parse_element
 from navexplain.explanation.dialogue.session import Session, State
 from navexplain.explanation.dialogue.transcript import Role, Turn
-from navexplain.explanation.errors import PreferenceError, quoted, suggestion
+from navexplain.explanation.errors import PreferenceError, SessionFileError, quoted, suggestion
+from navexplain.explanation.preference import DEFAULTS, ELEMENTS
 from navexplain.planning import GridMap, NavexplainError, UnreachableDestinationError, load_map
 
 __all__ = ["MAX_SESSION_BYTES", "SessionFile", "SessionFileError", "SessionStep", "StepKind",
@@ -54,10 +54,6 @@ TurnCallback = Callable[[Session, "str | None", Turn], None]
 
 _TOP_KEYS = ("map", "seed", "preference", "steps")
 _STEP_KEYS = ("ask", "update", "confirm", "finish")
-
-
-class SessionFileError(NavexplainError):
-    """A session file is unreadable or malformed; the message names the file and field."""
 
 
 class StepKind(enum.Enum):
