@@ -1,0 +1,12 @@
+"""The paper's online user study as a tool: a web server, bot participants, export, analysis.
+
+``navexplain study serve`` runs a protocol (``protocol.py``, a TOML file; ``paper-study``
+by default) as a Starlette application on uvicorn (``app.py``), storing every page shown
+and every answer in one SQLite file (``database.py``). Each map instance is the chat's own
+``Session`` (``dialogue.py``), rebuilt from the stored replies after a restart.
+``study simulate`` drives the same forms with seeded bot participants (``bots.py``),
+``study export`` writes the CSV (``export.py``) and ``study analyze`` runs the paper's tests
+on it (``analysis.py``).
+
+Needs the ``study`` extra: ``pip install 'navexplain[study]'``.
+"""
