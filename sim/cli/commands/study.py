@@ -4,6 +4,7 @@ Subcommands::
 
     navexplain study serve [PROTOCOL] [--db FILE] [--host 127.0.0.1] [--port 8000] [--no-gif]
     navexplain study simulate --url URL --participants N [--concurrency C] [--seed S]
+                              [--protocol P] [--profile FILE]
     navexplain study export --db FILE --csv OUT [--json]
     navexplain study analyze CSV [--json] [--plots DIR]
 
@@ -59,6 +60,9 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     simulate.add_argument("--profile", metavar="FILE", default=None,
                           help="a TOML file overriding the bots' distributions (see "
                                "navexplain.sim.study.bots.BotProfile)")
+    simulate.add_argument("--protocol", default="paper-study", metavar="PROTOCOL",
+                          help="the server's protocol, which the bots know as the researcher "
+                               "does (default: paper-study)")
     simulate.add_argument("--prefix", default="bot",
                           help="participant ids are PREFIX-S-i (default: bot)")
     simulate.add_argument("--json", action="store_true", help="print the result as JSON")
@@ -122,10 +126,11 @@ def _serve(args: argparse.Namespace) -> int:
 
 def _simulate(args: argparse.Namespace) -> int:
     from navexplain.sim.study.bots import BotProfile, simulate
+    from navexplain.sim.study.protocol import load_protocol
 
     profile = BotProfile.load(args.profile) if args.profile else BotProfile()
     result = simulate(args.url, args.participants, args.concurrency, args.seed, profile,
-                      args.prefix)
+                      args.prefix, load_protocol(args.protocol))
     if args.json:
         print(json.dumps(result, indent=2))
     else:
