@@ -266,7 +266,7 @@ class StudyServer:
             explanations=shown, messages=dialogue.last_messages, asked=asked,
             confirm_question=session.prompt.question if dialogue.awaits_confirmation else "",
             questions=self._offered_questions(dialogue) if dialogue.can_ask else [],
-            can_update=dialogue.can_update, update_open=bool(dialogue.last_messages),
+            can_update=dialogue.can_update, update_open=dialogue.revising,
             elements=self._menus_with(preference), positions="AB",
             likert_items=LIKERT_ITEMS, **context)
 

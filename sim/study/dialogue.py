@@ -68,6 +68,11 @@ class InstanceDialogue:
         return self.session.state in (State.QUESTION, State.UPDATE)
 
     @property
+    def revising(self) -> bool:
+        """Whether the session waits for a revised update (after a "no" to a conflict)."""
+        return self.session.state is State.UPDATE
+
+    @property
     def awaits_confirmation(self) -> bool:
         """Whether the session waits for the yes or no to a conflict's question."""
         return self.session.state is State.CONFIRM

@@ -11,8 +11,8 @@ again on the participant's next page.
 
 from __future__ import annotations
 
-import concurrent.futures
 import multiprocessing
+import multiprocessing.pool
 import os
 import shutil
 import threading
@@ -54,9 +54,8 @@ class GifRenderer:
     def __init__(self, protocol_source: str, folder: Path) -> None:
         self._source = protocol_source
         self.folder = folder
-        self._pool = concurrent.futures.ProcessPoolExecutor(
-            max_workers=1, mp_context=multiprocessing.get_context("spawn"))
-        self._pending: dict[int, concurrent.futures.Future] = {}
+        self._pool = multiprocessing.get_context("spawn").Pool(1)
+        self._pending: dict[int, multiprocessing.pool.AsyncResult] = {}
         self._lock = threading.Lock()
 
     def gif_path(self, participant_id: int) -> Path:
@@ -66,10 +65,14 @@ class GifRenderer:
     def failed(self, participant_id: int) -> str:
         """Why the participant's rendering failed, or "" (none failed or none ran)."""
         with self._lock:
-            future = self._pending.get(participant_id)
-        if future is None or not future.done() or future.exception() is None:
+            job = self._pending.get(participant_id)
+        if job is None or not job.ready() or job.successful():
             return ""
-        return f"{type(future.exception()).__name__}: {future.exception()}"
+        try:
+            job.get()
+        except Exception as error:  # the worker's exception, re-raised here
+            return f"{type(error).__name__}: {error}"
+        return ""
 
     def request(self, participant_id: int, instance_id: str, preference: dict[str, str],
                 seed: int) -> None:
@@ -78,10 +81,11 @@ class GifRenderer:
             if participant_id in self._pending or self.gif_path(participant_id).is_file():
                 return
             self.folder.mkdir(parents=True, exist_ok=True)
-            self._pending[participant_id] = self._pool.submit(
-                render_final_run, self._source, instance_id, preference, seed,
-                str(self.folder / str(participant_id)))
+            self._pending[participant_id] = self._pool.apply_async(
+                render_final_run, (self._source, instance_id, preference, seed,
+                                   str(self.folder / str(participant_id))))
 
     def close(self) -> None:
-        """Stop the worker (a job under way is abandoned; it is redone after a restart)."""
-        self._pool.shutdown(wait=False, cancel_futures=True)
+        """Stop the worker at once (a job under way is redone after a restart)."""
+        self._pool.terminate()
+        self._pool.join()
