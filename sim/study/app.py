@@ -674,13 +674,17 @@ def _insert_preference(cursor, participant_id: int, instance: str | None,
 
 
 class BodyLimit:
-    """ASGI middleware: 413 for a request body over ``limit`` bytes (declared or streamed)."""
+    """ASGI middleware: 413 for a request body over ``limit`` bytes, declared or streamed.
+
+    The body is read here, at most ``limit`` bytes of it, before the application sees the
+    request, and then handed on whole.
+    """
 
     def __init__(self, app, limit: int, error_page) -> None:
         self.app, self.limit, self.error_page = app, limit, error_page
 
     async def __call__(self, scope, receive, send) -> None:
-        if scope["type"] != "http":
+        if scope["type"] != "http" or scope["method"] in ("GET", "HEAD"):
             await self.app(scope, receive, send)
             return
         declared = dict(scope["headers"]).get(b"content-length", b"0")
@@ -688,21 +692,25 @@ class BodyLimit:
         if not declared.isdigit() or int(declared) > self.limit:
             await too_big(scope, receive, send)
             return
-        received = 0
-
-        async def limited_receive():
-            nonlocal received
+        chunks, size = [], 0
+        while True:
             message = await receive()
-            received += len(message.get("body", b""))
-            if received > self.limit:
-                raise _TooBig
-            return message
+            if message["type"] == "http.disconnect":
+                return
+            chunks.append(message.get("body", b""))
+            size += len(chunks[-1])
+            if size > self.limit:
+                await too_big(scope, receive, send)
+                return
+            if not message.get("more_body", False):
+                break
+        body, handed = b"".join(chunks), False
 
-        try:
-            await self.app(scope, limited_receive, send)
-        except _TooBig:
-            await too_big(scope, receive, send)
+        async def replay():
+            nonlocal handed
+            if handed:
+                return await receive()
+            handed = True
+            return {"type": "http.request", "body": body, "more_body": False}
 
-
-class _TooBig(Exception):
-    """A streamed body passed the limit."""
+        await self.app(scope, replay, send)

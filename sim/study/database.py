@@ -143,7 +143,8 @@ class StudyDatabase:
     Args:
         path: the file; created with the schema when missing.
         protocol: the protocol's name; a database made for another protocol is refused.
-        digest: the protocol file's SHA-256, stored on creation.
+        digest: the protocol file's SHA-256, stored on creation (``digest_on_creation``
+            is the one stored, for a warning when the file has changed since).
 
     Raises:
         DatabaseError: for a file of another schema version or protocol, or not SQLite.
@@ -152,6 +153,7 @@ class StudyDatabase:
     def __init__(self, path: str | Path, protocol: str, digest: str = "") -> None:
         self.path = Path(path)
         self._lock = threading.RLock()
+        self.digest_on_creation = digest
         try:
             self._connection = sqlite3.connect(self.path, check_same_thread=False,
                                                isolation_level=None, timeout=30)
@@ -179,6 +181,7 @@ class StudyDatabase:
             raise DatabaseError(f"{self.path}: schema version {meta.get('schema_version')}, "
                                 f"this navexplain reads version {SCHEMA_VERSION}; use a new "
                                 "--db file")
+        self.digest_on_creation = meta.get("protocol_digest", "")
         if meta.get("protocol") != protocol:
             raise DatabaseError(f"{self.path} holds the protocol '{meta.get('protocol')}', not "
                                 f"'{protocol}'; use a new --db file for this protocol")

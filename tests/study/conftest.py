@@ -5,7 +5,6 @@ from __future__ import annotations
 import os
 import re
 import signal
-import socket
 import subprocess
 import sys
 import time
@@ -14,12 +13,6 @@ from pathlib import Path
 
 import httpx
 import pytest
-
-
-def free_port() -> int:
-    with socket.socket() as probe:
-        probe.bind(("127.0.0.1", 0))
-        return probe.getsockname()[1]
 
 
 @dataclass
@@ -37,11 +30,11 @@ class Server:
         self.process.wait(timeout=20)
 
 
-def start_server(db: Path, *extra: str, port: int | None = None) -> Server:
-    port = port or free_port()
+def start_server(db: Path, *extra: str) -> Server:
+    """`study serve` on any free port of 127.0.0.1 (the banner says which)."""
     process = subprocess.Popen(
-        [sys.executable, "-m", "navexplain", "study", "serve", "--db", str(db), "--port",
-         str(port), *extra], stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True,
+        [sys.executable, "-m", "navexplain", "study", "serve", "--db", str(db), "--port", "0",
+         *extra], stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True,
         env={**os.environ, "PYTHONUNBUFFERED": "1"})
     banner = []
     deadline = time.monotonic() + 60

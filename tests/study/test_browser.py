@@ -42,6 +42,12 @@ def browser_page():
         browser.close()
 
 
+def submit(page, button: str) -> None:
+    """Click a form's button and wait for the page the server answers with."""
+    with page.expect_navigation():
+        page.click(button)
+
+
 def open_update(page) -> None:
     page.eval_on_selector("details", "details => { details.open = true; }")
 
@@ -61,7 +67,7 @@ def test_one_participant_through_the_whole_paper_study(tmp_path, browser_page):
         assert page.locator("h2").first.inner_text() == "Welcome"
         assert image_loaded(page, "img.map")
         page.check("input[name=agree]")
-        page.click("#start")
+        submit(page, "#start")
 
         assert page.locator("select").count() == 4
         offered = page.eval_on_selector_all("#select-locality option", "os => os.map(o => o.value)")
@@ -69,7 +75,7 @@ def test_one_participant_through_the_whole_paper_study(tmp_path, browser_page):
         assert "explains nothing on this map" in page.inner_text("main")  # alleyways there
         page.select_option("#select-objective", "shortest")
         page.select_option("#select-corpus", "concrete")
-        page.click("#submit-preference")
+        submit(page, "#submit-preference")
 
         attention_seen = []
         for number in range(1, 10):
@@ -80,36 +86,36 @@ def test_one_participant_through_the_whole_paper_study(tmp_path, browser_page):
                 page.screenshot(path=str(tmp_path / "instance.png"), full_page=True)
                 question = page.eval_on_selector("#question option:nth-child(2)", "o => o.text")
                 page.select_option("#question", index=1)
-                page.click("#ask")
+                submit(page, "#ask")
                 assert question in page.inner_text("#dialogue")
                 open_update(page)
                 page.select_option("#update-objective", "safest")
-                page.click("#update")
+                submit(page, "#update")
                 assert "which needs a new plan" in page.inner_text("#confirm")
-                page.click("#confirm-yes")
+                submit(page, "#confirm-yes")
                 assert "the safest route" in page.inner_text("#preference")
                 assert "I planned the safest route" in page.inner_text("#dialogue")
             if number == 2:
                 open_update(page)
-                page.click("#update")  # unchanged: the "none" conflict
+                submit(page, "#update")  # unchanged: the "none" conflict
                 assert "Have you finished updating?" in page.inner_text("#confirm")
-                page.click("#confirm-no")
+                submit(page, "#confirm-no")
                 assert "differs from your current one" in page.inner_text("#dialogue")
                 page.select_option("#update-corpus", "landmark")
-                page.click("#update")
+                submit(page, "#update")
                 assert "the plan stays the same" in page.inner_text("#confirm")
-                page.click("#confirm-yes")
+                submit(page, "#confirm-yes")
                 assert "landmarks" in page.inner_text("#preference")
             for item in ("understanding", "satisfaction"):
                 page.check(f"input[name={item}_A][value='4']")
                 page.check(f"input[name={item}_B][value='3']")
             page.check("input[name=preferred][value=A]")
-            page.click("#next")
+            submit(page, "#next")
             if number in (3, 6):
                 check = next(c for c in protocol.attention_checks if c.after == number)
                 assert check.question in page.inner_text("main")
                 page.check(f"input[name=answer][value='{check.answer}']")
-                page.click("#submit-choice")
+                submit(page, "#submit-choice")
                 attention_seen.append(check.id)
         assert attention_seen == ["colour", "direction"]
 
@@ -117,7 +123,7 @@ def test_one_participant_through_the_whole_paper_study(tmp_path, browser_page):
         page.check("input[name=overall][value=personalized]")
         page.check("input[name=liked_questions][value=yes]")
         page.check("input[name=liked_conflicts][value=no]")
-        page.click("#submit-choice")
+        submit(page, "#submit-choice")
         code = page.inner_text("#completion-code")
         assert len(code) == 8
         page.wait_for_selector("#robot-gif", timeout=90_000)  # the page refreshes itself

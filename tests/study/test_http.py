@@ -71,6 +71,13 @@ def test_bad_answers_are_refused_and_nothing_is_stored(server):
     refused(client.post("/study", content=b"token=" + b"x" * (2 * MAX_BODY),
                         headers={"content-type": "application/x-www-form-urlencoded"}),
             413, f"at most {MAX_BODY} bytes")
+    def streamed():  # no Content-Length: the limit counts what arrives
+        for _ in range(8):
+            yield b"x" * 4096
+
+    refused(client.post("/study", content=streamed(),
+                        headers={"content-type": "application/x-www-form-urlencoded"}),
+            413, f"at most {MAX_BODY} bytes")
     refused(client.post("/study", content=b"\xff\xfe=1",
                         headers={"content-type": "application/x-www-form-urlencoded"}),
             400, "could not be read")

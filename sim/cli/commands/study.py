@@ -17,6 +17,7 @@ from __future__ import annotations
 import argparse
 import json
 import secrets
+import socket
 import sys
 from pathlib import Path
 
@@ -40,7 +41,8 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     serve.add_argument("--host", default="127.0.0.1",
                        help="the address to listen on (default: 127.0.0.1, this machine "
                             "only; 0.0.0.0 serves the network)")
-    serve.add_argument("--port", type=int, default=8000, help="the port (default: 8000)")
+    serve.add_argument("--port", type=int, default=8000,
+                       help="the port (default: 8000; 0 takes any free port)")
     serve.add_argument("--no-gif", action="store_true",
                        help="do not show the robot executing the final plan (no PyBullet)")
     serve.add_argument("--runs", metavar="DIR", default=None,
@@ -98,30 +100,53 @@ def _serve(args: argparse.Namespace) -> int:
     from navexplain.sim.study.gif_jobs import GifRenderer
     from navexplain.sim.study.protocol import load_protocol
 
-    if not 0 < args.port < 65536:
-        raise NavexplainError(f"--port must be from 1 to 65535, got {args.port}")
+    if not 0 <= args.port < 65536:
+        raise NavexplainError(f"--port must be from 0 (any free port) to 65535, got {args.port}")
     protocol = load_protocol(args.protocol)
+    listening = _listen(args.host, args.port)
     db_path = Path(args.db)
     if db_path.exists() and not db_path.is_file():
         raise NavexplainError(f"--db {db_path} is not a file")
     database = StudyDatabase(db_path, protocol.name, protocol.digest)
+    if database.digest_on_creation != protocol.digest:
+        print(f"navexplain study: warning: the protocol file has changed since {db_path} was "
+              "made; earlier answers were given under the earlier version", file=sys.stderr)
     runs = Path(args.runs) if args.runs else db_path.with_name(db_path.stem + "-runs")
     renderer = None if args.no_gif or not protocol.gif else GifRenderer(args.protocol, runs)
     token = secrets.token_urlsafe(18)
     server = StudyServer(protocol, database, token, renderer)
-    base = f"http://{args.host}:{args.port}"
+    base = f"http://{args.host}:{listening.getsockname()[1]}"
     print(f"navexplain study: serving '{protocol.name}' ({len(protocol.instances)} instances) "
           f"from {db_path}", flush=True)
     print(f"participants: {base}/?participant=ID (or ?PROLIFIC_PID=ID)", flush=True)
     print(f"researcher: {base}/researcher?token={token}", flush=True)
+    config = uvicorn.Config(server.app(), log_level="warning", access_log=False,
+                            timeout_graceful_shutdown=5)
     try:
-        uvicorn.run(server.app(), host=args.host, port=args.port, log_level="warning",
-                    access_log=False, timeout_graceful_shutdown=5)
+        uvicorn.Server(config).run(sockets=[listening])
     finally:
         if renderer is not None:
             renderer.close()
         database.close()
     return 0
+
+
+def _listen(host: str, port: int) -> socket.socket:
+    """A socket listening on ``host:port`` (before anything is printed or created).
+
+    Raises:
+        NavexplainError: when the address cannot be had (in use, or not this machine's).
+    """
+    try:
+        family = socket.AF_INET6 if ":" in host else socket.AF_INET
+        listening = socket.socket(family, socket.SOCK_STREAM)
+        listening.setsockopt(socket.SOL_SOCKET, socket.SO_REUSEADDR, 1)
+        listening.bind((host, port))
+        listening.listen(2048)
+    except OSError as error:
+        raise NavexplainError(f"cannot listen on {host}:{port}: {error.strerror}; pick another "
+                              "--port (0 takes any free one) or --host") from None
+    return listening
 
 
 def _simulate(args: argparse.Namespace) -> int:
