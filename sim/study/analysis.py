@@ -233,6 +233,7 @@ def write_plots(result: dict, folder: Path) -> list[Path]:
     axes.set_ylabel("number of users")
     axes.set_title("Preference updates per user")
     axes.xaxis.get_major_locator().set_params(integer=True)
+    axes.yaxis.get_major_locator().set_params(integer=True)
     written.append(_save(figure, folder / "updates-per-user.png"))
     figure, axes = plt.subplots(figsize=(5.5, 3.5), dpi=110)
     width = 0.38
@@ -242,10 +243,11 @@ def write_plots(result: dict, folder: Path) -> list[Path]:
         axes.bar(np.arange(2) + (offset - 0.5) * width, means, width, yerr=sds, capsize=4,
                  label=kind, color=colour)
     axes.set_xticks(np.arange(2), MEASURES)
-    axes.set_ylim(0, 5.5)
+    axes.set_ylim(0, 6.4)
+    axes.set_yticks(range(6))
     axes.set_ylabel("rating (1-5), mean and sd")
     axes.set_title("Understanding and satisfaction by explanation type")
-    axes.legend()
+    axes.legend(loc="upper center", ncols=2)
     written.append(_save(figure, folder / "ratings-by-type.png"))
     return written
 
