@@ -32,6 +32,7 @@ from pathlib import Path
 
 from jinja2 import Environment, FileSystemLoader, select_autoescape
 from navexplain.explanation import Preference, PreferenceError, questions
+from navexplain.explanation.dialogue.conflicts import explanation_or_reason
 from navexplain.explanation.dialogue.menus import route_summary
 from navexplain.planning import GridMDP, Objective, solve
 from navexplain.sim.study.database import StudyDatabase
@@ -355,52 +356,51 @@ class StudyServer:
 
     def _answer_instance(self, participant, step: Step, seq, action, fields) -> None:
         dialogue = self._dialogue(participant["id"], step.instance)
-        with dialogue.lock:
-            session = dialogue.session
-            if action == "rate":
-                self._rate(participant, step, seq, fields, dialogue)
-                return
-            if action == "ask":
-                _expect(action, "ask", fields, {"action", "question"})
-                if not dialogue.can_ask:
-                    raise FormError(409, "Answer the question shown on the page first.")
-                offered = self._offered_questions(dialogue)
-                number = _integer(fields["question"], "question", 1, len(offered))
-                replies = [offered[number - 1]]
-            elif action == "update":
-                _expect(action, "update", fields, {"action", *ELEMENTS})
-                if not dialogue.can_update:
-                    raise FormError(409, "Updates are closed on this map: you said you had "
-                                         "finished, or a question waits for your answer.")
-                replies = dialogue.replies_for_update(self._checked_preference(fields))
-            elif action == "confirm":
-                _expect(action, "confirm", fields, {"action", "answer"})
-                if not dialogue.awaits_confirmation:
-                    raise FormError(409, "There is no question to confirm on this map.")
-                if fields["answer"] not in ("yes", "no"):
-                    raise FormError(422, "Answer yes or no.")
-                replies = [fields["answer"]]
-            else:
-                raise FormError(400, f"Unknown action '{action}' on a map page.")
-            updates_before = len(session.updates)
-            try:
-                turns = dialogue.give(replies)
-                with self.database.answer(participant["id"], seq, step.key, action, fields,
-                                          False) as cursor:
-                    self._store_replies(cursor, participant["id"], step.instance, replies)
-                    if action == "ask" and not turns[-1].rejected:
-                        cursor.execute(
-                            "INSERT INTO questions (participant_id, instance, question, answer, "
-                            "asked_at) VALUES (?, ?, ?, ?, ?)",
-                            (participant["id"], step.instance, replies[0],
-                             turns[-1].messages[0].text, time.time()))
-                    for record in session.updates[updates_before:]:
-                        _insert_preference(cursor, participant["id"], step.instance,
-                                           record.conflict.updated.to_dict(), "update",
-                                           record.conflict.kind.value, int(record.confirmed))
-            except BaseException:
-                self.dialogues.forget(participant["id"], step.instance)
-                raise
+        session = dialogue.session
+        if action == "rate":
+            self._rate(participant, step, seq, fields, dialogue)
+            return
+        if action == "ask":
+            _expect(action, "ask", fields, {"action", "question"})
+            if not dialogue.can_ask:
+                raise FormError(409, "Answer the question shown on the page first.")
+            offered = self._offered_questions(dialogue)
+            number = _integer(fields["question"], "question", 1, len(offered))
+            replies = [offered[number - 1]]
+        elif action == "update":
+            _expect(action, "update", fields, {"action", *ELEMENTS})
+            if not dialogue.can_update:
+                raise FormError(409, "Updates are closed on this map: you said you had "
+                                     "finished, or a question waits for your answer.")
+            replies = dialogue.replies_for_update(self._checked_preference(fields))
+        elif action == "confirm":
+            _expect(action, "confirm", fields, {"action", "answer"})
+            if not dialogue.awaits_confirmation:
+                raise FormError(409, "There is no question to confirm on this map.")
+            if fields["answer"] not in ("yes", "no"):
+                raise FormError(422, "Answer yes or no.")
+            replies = [fields["answer"]]
+        else:
+            raise FormError(400, f"Unknown action '{action}' on a map page.")
+        updates_before = len(session.updates)
+        try:
+            turns = dialogue.give(replies)
+            with self.database.answer(participant["id"], seq, step.key, action, fields,
+                                      False) as cursor:
+                self._store_replies(cursor, participant["id"], step.instance, replies)
+                if action == "ask" and not turns[-1].rejected:
+                    cursor.execute(
+                        "INSERT INTO questions (participant_id, instance, question, answer, "
+                        "asked_at) VALUES (?, ?, ?, ?, ?)",
+                        (participant["id"], step.instance, replies[0],
+                         turns[-1].messages[0].text, time.time()))
+                for record in session.updates[updates_before:]:
+                    _insert_preference(cursor, participant["id"], step.instance,
+                                       record.conflict.updated.to_dict(), "update",
+                                       record.conflict.kind.value, int(record.confirmed))
+        except BaseException:
+            self.dialogues.forget(participant["id"], step.instance)
+            raise
 
     def _rate(self, participant, step: Step, seq, fields, dialogue: InstanceDialogue) -> None:
         names = {f"{item}_{position}" for item, _, _ in LIKERT_ITEMS for position in "AB"}
@@ -525,8 +525,6 @@ class StudyServer:
 
     @staticmethod
     def _example(name: str, plan, preference: Preference) -> str:
-        from navexplain.explanation.dialogue.conflicts import explanation_or_reason
-
         if name == "objective":
             return route_summary(plan) + "."
         explanation, reason = explanation_or_reason(plan, preference)

@@ -38,12 +38,12 @@ class InstanceDialogue:
         session: the dialogue.
         last_messages: the system's messages in answer to the last form (without the
             explanation and the prompt, which the page shows in their own places).
-        lock: held while the session is read or changed.
+
+    The server holds the participant's lock while it reads or changes one.
     """
 
     session: Session
     last_messages: list[str] = field(default_factory=list)
-    lock: threading.Lock = field(default_factory=threading.Lock)
 
     def replies_for_update(self, preference: dict[str, str]) -> list[str]:
         """The replies that submit ``preference`` as an update, from QUESTION or UPDATE."""
