@@ -27,7 +27,12 @@ from navexplain.explanation.dialogue import Session, State, Turn
 from navexplain.explanation.dialogue.conflicts import explanation_or_reason
 from navexplain.sim.study.protocol import ELEMENTS, Instance
 
-__all__ = ["Dialogues", "InstanceDialogue"]
+__all__ = ["FINISHED_UPDATING", "Dialogues", "InstanceDialogue"]
+
+#: Shown instead of the chat's "The plan is final ... the robot will now execute it" when a
+#: participant confirms that they have finished updating on a map (the study goes on).
+FINISHED_UPDATING = ("You have finished updating your preference on this map; please rate "
+                     "the two explanations below.")
 
 
 @dataclass
@@ -94,6 +99,9 @@ def _shown_messages(turns: list[Turn]) -> list[str]:
         messages = list(turn.messages)
         if turn.prompt is not None and messages:
             messages.pop()  # the prompt's text, shown as the form itself
+        if turn.prompt is None and messages:  # "none" confirmed: no more updates here
+            messages.pop()  # "The plan is final ... will now execute it": not yet, here
+            shown.append(FINISHED_UPDATING)
         shown += [message.text for message in messages
                   if not message.text.startswith("Explanation:")]
     return shown

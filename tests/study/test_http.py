@@ -118,3 +118,23 @@ def test_the_researcher_pages_need_the_token(server):
                        headers={"Authorization": f"Bearer {server.token}"})
     assert export.status_code == 200
     assert export.text.startswith("participant,instance,map,explanation,understanding")
+
+
+def test_finishing_updates_on_a_map_closes_them_there_only(server):
+    client, page = arrive(server.url, "finisher")
+    page = through_preference(client, page)
+    unchanged = {"action": "update", "objective": "shortest", "locality": "global",
+                 "specificity": "all", "corpus": "egocentric"}
+    page = client.post("/study", data={**hidden_fields(page.text), **unchanged})
+    assert "Have you finished updating?" in page.text
+    page = client.post("/study", data={**hidden_fields(page.text), "action": "confirm",
+                                       "answer": "yes"})
+    assert "You have finished updating your preference on this map" in page.text
+    assert "will now execute" not in page.text and 'id="update-form"' not in page.text
+    refused(client.post("/study", data={**hidden_fields(page.text), **unchanged}), 409,
+            "Updates are closed on this map")
+    page = client.post("/study", data={**hidden_fields(page.text), "action": "rate", **RATINGS})
+    assert "Map 2 of 9" in page.text and 'id="update-form"' in page.text
+    with sqlite3.connect(server.db) as connection:
+        assert connection.execute("SELECT conflict, accepted FROM preferences WHERE source = "
+                                  "'update'").fetchall() == [("none", 1)]
