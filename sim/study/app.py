@@ -34,6 +34,7 @@ from jinja2 import Environment, FileSystemLoader, select_autoescape
 from navexplain.explanation import Preference, PreferenceError, questions
 from navexplain.explanation.dialogue.conflicts import explanation_or_reason
 from navexplain.explanation.dialogue.menus import route_summary
+from navexplain.explanation.preference import ELEMENTS
 from navexplain.planning import GridMDP, Objective, solve
 from navexplain.sim.study.database import StudyDatabase
 from navexplain.sim.study.dialogue import Dialogues, InstanceDialogue
@@ -41,7 +42,7 @@ from navexplain.sim.study.export import export_csv_text
 from navexplain.sim.study.flow import Step, current_step, participant_steps
 from navexplain.sim.study.gif_jobs import GifRenderer
 from navexplain.sim.study.map_picture import map_png
-from navexplain.sim.study.protocol import ELEMENTS, Protocol
+from navexplain.sim.study.protocol import Protocol
 from starlette.applications import Starlette
 from starlette.concurrency import run_in_threadpool
 from starlette.requests import Request

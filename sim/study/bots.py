@@ -38,8 +38,9 @@ from concurrent.futures import ThreadPoolExecutor
 from dataclasses import dataclass, field
 from pathlib import Path
 
+from navexplain.explanation.preference import ELEMENTS
 from navexplain.planning import NavexplainError
-from navexplain.sim.study.protocol import ELEMENTS, Protocol
+from navexplain.sim.study.protocol import Protocol
 
 __all__ = ["BotProfile", "simulate"]
 

@@ -25,7 +25,8 @@ from dataclasses import dataclass, field
 from navexplain.explanation import basic_explanation
 from navexplain.explanation.dialogue import Session, State, Turn
 from navexplain.explanation.dialogue.conflicts import explanation_or_reason
-from navexplain.sim.study.protocol import ELEMENTS, Instance
+from navexplain.explanation.preference import ELEMENTS
+from navexplain.sim.study.protocol import Instance
 
 __all__ = ["FINISHED_UPDATING", "Dialogues", "InstanceDialogue"]
 

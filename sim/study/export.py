@@ -26,8 +26,8 @@ import json
 import sqlite3
 from pathlib import Path
 
+from navexplain.explanation.preference import ELEMENTS
 from navexplain.planning import NavexplainError
-from navexplain.sim.study.protocol import ELEMENTS
 
 __all__ = ["COLUMNS", "export_csv_text", "export_rows", "table_one"]
 

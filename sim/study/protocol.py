@@ -21,14 +21,11 @@ from pathlib import Path
 
 from navexplain.assets import asset_path
 from navexplain.explanation import Preference, PreferenceError
+from navexplain.explanation.preference import ELEMENTS
 from navexplain.planning import CellKind, GridMap, GridMDP, NavexplainError, load_map, solve
 
-__all__ = ["ELEMENTS", "AttentionCheck", "ClosingItem", "Instance", "Protocol", "ProtocolError",
+__all__ = ["AttentionCheck", "ClosingItem", "Instance", "Protocol", "ProtocolError",
            "bundled_protocol_names", "load_protocol"]
-
-#: The preference elements, in the order the paper elicits them.
-ELEMENTS = ("objective", "locality", "specificity", "corpus")
-
 
 class ProtocolError(NavexplainError):
     """A protocol file is missing or malformed; the message names the file and the key."""
