@@ -11,7 +11,7 @@ the form names the answer it is (``seq``) and its step, so:
   cookie's: 403, nothing stored (a forged form, another participant's id);
 * a form for an answer already given or a step already passed: 409 (a replay);
 * a field missing, unexpected or out of range (a Likert value of 7): 400 or 422;
-* a body over ``MAX_BODY`` bytes: 413; not ``application/x-www-form-urlencoded``: 415.
+* a body over ``forms.MAX_BODY`` bytes: 413; not ``application/x-www-form-urlencoded``: 415.
 
 The researcher's pages (``/researcher``, ``/researcher/export.csv``) need the token that
 ``serve`` prints at start-up, as ``?token=`` or ``Authorization: Bearer``.
@@ -26,20 +26,26 @@ import secrets
 import sqlite3
 import threading
 import time
-import urllib.parse
 from collections import defaultdict
 from pathlib import Path
 
 from jinja2 import Environment, FileSystemLoader, select_autoescape
-from navexplain.explanation import Preference, PreferenceError, questions
-from navexplain.explanation.dialogue.conflicts import explanation_or_reason
-from navexplain.explanation.dialogue.menus import route_summary
+from navexplain.explanation import PreferenceError, questions
 from navexplain.explanation.preference import ELEMENTS
 from navexplain.planning import GridMDP, Objective, solve
 from navexplain.sim.study.database import StudyDatabase
 from navexplain.sim.study.dialogue import Dialogues, InstanceDialogue
+from navexplain.sim.study.elicitation import elicitation_menus, option_label
 from navexplain.sim.study.export import export_csv_text
 from navexplain.sim.study.flow import Step, current_step, participant_steps
+from navexplain.sim.study.forms import (
+    MAX_BODY,
+    BodyLimit,
+    FormError,
+    expect_form,
+    integer_field,
+    parse_form,
+)
 from navexplain.sim.study.gif_jobs import GifRenderer
 from navexplain.sim.study.map_picture import map_png
 from navexplain.sim.study.protocol import Protocol
@@ -50,10 +56,8 @@ from starlette.responses import HTMLResponse, PlainTextResponse, RedirectRespons
 from starlette.routing import Mount, Route
 from starlette.staticfiles import StaticFiles
 
-__all__ = ["MAX_BODY", "StudyServer"]
+__all__ = ["StudyServer"]
 
-#: The largest request body accepted, in bytes (a form here is well under 1 KiB).
-MAX_BODY = 16 * 1024
 COOKIE = "navexplain_study"
 #: What a participant id may look like: crowd-sourcing ids are alphanumeric.
 _ID_CHARACTERS = frozenset("abcdefghijklmnopqrstuvwxyzABCDEFGHIJKLMNOPQRSTUVWXYZ0123456789_.-")
@@ -63,42 +67,8 @@ ID_PARAMETERS = ("participant", "PROLIFIC_PID")
 #: Crowd-sourcing parameters stored with the participant when given.
 EXTRA_PARAMETERS = ("STUDY_ID", "SESSION_ID")
 _FOLDER = Path(__file__).parent
-_QUESTIONS = {
-    "objective": "What should the robot's route optimise?",
-    "locality": "Which part of the route do you want explained?",
-    "specificity": "How much detail do you want?",
-    "corpus": "Which words should the explanation use?",
-}
-_FIXED_LABELS = {
-    "global": "the whole route",
-    "all": "all information: every state on the route",
-    "critical": "important information: the start, the landmarks and the destination",
-    "egocentric": "lefts and rights: turns relative to the robot's heading",
-    "landmark": "landmarks: places and what they are",
-    "concrete": "compass directions and grid numbers",
-}
 LIKERT_ITEMS = (("understanding", "no understanding", "fully understand"),
                 ("satisfaction", "not satisfied", "fully satisfied"))
-
-
-class FormError(Exception):
-    """A request the server refuses: its HTTP status and a message for the participant."""
-
-    def __init__(self, status: int, message: str) -> None:
-        super().__init__(message)
-        self.status = status
-
-
-def option_label(element: str, value: str) -> str:
-    """An option's words in the drop-down (the paper's Table I wording where it has one)."""
-    if element == "objective":
-        return Objective.parse(value).phrase
-    if value in _FIXED_LABELS:
-        return _FIXED_LABELS[value]
-    kind, _, target = value.partition(":")
-    return {"region": f"only the {target.replace('_', ' ')}",
-            "segment": "from {} to {}".format(*target.split("-", 1)) if "-" in target else value,
-            "position": f"only at {target}"}.get(kind, value)
 
 
 def _token_hash(token: str) -> str:
@@ -126,7 +96,7 @@ class StudyServer:
                                      autoescape=select_autoescape(["html"]))
         self._participant_locks: dict[int, threading.Lock] = defaultdict(threading.Lock)
         self._pictures: dict[tuple[str, str], bytes] = {}
-        self._elements = self._elicitation_menus()
+        self._elements = elicitation_menus(protocol)
 
     # -- the application ------------------------------------------------------------------
     def app(self) -> Starlette:
@@ -316,7 +286,7 @@ class StudyServer:
 
     def _post_sync(self, request_and_body: tuple[Request, bytes]) -> Response:
         request, body = request_and_body
-        fields = _parse_form(body)
+        fields = parse_form(body)
         participant = self._participant(request)
         if not hmac.compare_digest(fields.get("token", ""), request.cookies.get(COOKIE, "")):
             raise FormError(403, "This form does not carry your study token (it was not made "
@@ -342,14 +312,14 @@ class StudyServer:
         return RedirectResponse("/study", 303)
 
     def _answer_consent(self, participant, step, seq, action, fields) -> None:
-        _expect(action, "consent", fields, {"action", "agree"})
+        expect_form(action, "consent", fields, {"action", "agree"})
         if fields["agree"] != "yes":
             raise FormError(422, "Please tick the box to agree before you start.")
         with self.database.answer(participant["id"], seq, step.key, action, fields, True):
             pass
 
     def _answer_preference(self, participant, step, seq, action, fields) -> None:
-        _expect(action, "preference", fields, {"action", *ELEMENTS})
+        expect_form(action, "preference", fields, {"action", *ELEMENTS})
         preference = self._checked_preference(fields)
         with self.database.answer(participant["id"], seq, step.key, action, fields,
                                   True) as cursor:
@@ -362,20 +332,20 @@ class StudyServer:
             self._rate(participant, step, seq, fields, dialogue)
             return
         if action == "ask":
-            _expect(action, "ask", fields, {"action", "question"})
+            expect_form(action, "ask", fields, {"action", "question"})
             if not dialogue.can_ask:
                 raise FormError(409, "Answer the question shown on the page first.")
             offered = self._offered_questions(dialogue)
-            number = _integer(fields["question"], "question", 1, len(offered))
+            number = integer_field(fields["question"], "question", 1, len(offered))
             replies = [offered[number - 1]]
         elif action == "update":
-            _expect(action, "update", fields, {"action", *ELEMENTS})
+            expect_form(action, "update", fields, {"action", *ELEMENTS})
             if not dialogue.can_update:
                 raise FormError(409, "Updates are closed on this map: you said you had "
                                      "finished, or a question waits for your answer.")
             replies = dialogue.replies_for_update(self._checked_preference(fields))
         elif action == "confirm":
-            _expect(action, "confirm", fields, {"action", "answer"})
+            expect_form(action, "confirm", fields, {"action", "answer"})
             if not dialogue.awaits_confirmation:
                 raise FormError(409, "There is no question to confirm on this map.")
             if fields["answer"] not in ("yes", "no"):
@@ -405,10 +375,10 @@ class StudyServer:
 
     def _rate(self, participant, step: Step, seq, fields, dialogue: InstanceDialogue) -> None:
         names = {f"{item}_{position}" for item, _, _ in LIKERT_ITEMS for position in "AB"}
-        _expect(fields.get("action"), "rate", fields, {"action", "preferred", *names})
+        expect_form(fields.get("action"), "rate", fields, {"action", "preferred", *names})
         if dialogue.awaits_confirmation:
             raise FormError(409, "Answer the question about your update first.")
-        values = {name: _integer(fields[name], name.replace("_", " of explanation "), 1, 5)
+        values = {name: integer_field(fields[name], name.replace("_", " of explanation "), 1, 5)
                   for name in names}
         if fields["preferred"] not in ("A", "B"):
             raise FormError(422, "Choose explanation A or B as the more favourable one.")
@@ -434,7 +404,7 @@ class StudyServer:
             self._request_gif(participant)
 
     def _answer_attention(self, participant, step: Step, seq, action, fields) -> None:
-        _expect(action, "attention", fields, {"action", "answer"})
+        expect_form(action, "attention", fields, {"action", "answer"})
         check = step.check
         if fields["answer"] not in check.options:
             raise FormError(422, f"Choose one of: {', '.join(check.options)}.")
@@ -447,7 +417,7 @@ class StudyServer:
     def _answer_closing(self, participant, step, seq, action, fields) -> None:
         items = {item.id: item.options for item in self.protocol.closing}
         items["overall"] = ("personalized", "basic")
-        _expect(action, "closing", fields, {"action", *items})
+        expect_form(action, "closing", fields, {"action", *items})
         for name, options in items.items():
             if fields[name] not in options:
                 raise FormError(422, f"{name}: choose one of {', '.join(options)}.")
@@ -504,37 +474,6 @@ class StudyServer:
         if self.gifs is not None and final:
             self.gifs.request(participant["id"], json.loads(participant["instance_order"])[-1],
                               final, participant["seed"] % 2**31)
-
-    def _elicitation_menus(self) -> list[dict]:
-        """Each element's options with an example worked out on the elicitation map."""
-        grid_map = self.protocol.elicitation_map
-        mdp = GridMDP(grid_map)
-        plans = {}
-        defaults = {name: values[0] for name, values in self.protocol.options.items()}
-        menus = []
-        for name in ELEMENTS:
-            options = []
-            for value in self.protocol.options[name]:
-                preference = Preference.parse(grid_map=grid_map, **{**defaults, name: value})
-                objective = preference.objective
-                plan = plans.setdefault(objective, solve(mdp, objective))
-                options.append({"value": value, "label": option_label(name, value),
-                                "example": self._example(name, plan, preference)})
-            menus.append({"name": name, "question": _QUESTIONS[name], "options": options,
-                          "selected": defaults[name]})
-        return menus
-
-    @staticmethod
-    def _example(name: str, plan, preference: Preference) -> str:
-        if name == "objective":
-            return route_summary(plan) + "."
-        explanation, reason = explanation_or_reason(plan, preference)
-        if explanation is None:
-            return f"explains nothing on this map ({reason})"
-        texts = explanation.texts()
-        more = {1: "", 2: " (and 1 more sentence)"}.get(len(texts),
-                                                       f" (and {len(texts) - 1} more sentences)")
-        return f"\u201c{texts[0]}\u201d{more}"
 
     def _menus_with(self, preference: dict[str, str]) -> list[dict]:
         return [{**menu, "selected": preference[menu["name"]]} for menu in self._elements]
@@ -627,41 +566,6 @@ async def _threaded(function, argument, error_page):
         return error_page(error.status, str(error))
 
 
-def _parse_form(body: bytes) -> dict[str, str]:
-    """An urlencoded body as a dict; a field given twice or bytes not UTF-8: 400."""
-    try:
-        pairs = urllib.parse.parse_qsl(body.decode("utf-8"), keep_blank_values=True,
-                                       strict_parsing=bool(body), max_num_fields=40)
-    except (UnicodeDecodeError, ValueError) as error:
-        raise FormError(400, f"The form could not be read ({error}).") from None
-    fields: dict[str, str] = {}
-    for name, value in pairs:
-        if name in fields:
-            raise FormError(400, f"The field '{name[:40]}' was sent twice.")
-        fields[name] = value
-    return fields
-
-
-def _expect(action: str | None, wanted: str, fields: dict[str, str], names: set[str]) -> None:
-    """400 unless the form is ``wanted`` with exactly the fields ``names``."""
-    if action != wanted:
-        raise FormError(400, f"This page takes the form '{wanted}', not '{str(action)[:40]}'.")
-    missing = sorted(names - fields.keys())
-    if missing:
-        raise FormError(400, f"Please answer every item: {', '.join(missing)} is missing.")
-    extra = sorted(fields.keys() - names)
-    if extra:
-        raise FormError(400, f"Unexpected field '{extra[0][:40]}' in the form.")
-
-
-def _integer(text: str, what: str, low: int, high: int) -> int:
-    """``text`` as an integer from ``low`` to ``high``; 422 otherwise."""
-    if not (text.isascii() and text.isdigit() and low <= int(text) <= high):
-        raise FormError(422, f"{what}: choose a value from {low} to {high} "
-                             f"(the form sent '{text[:20]}').")
-    return int(text)
-
-
 def _insert_preference(cursor, participant_id: int, instance: str | None,
                        preference: dict[str, str], source: str, conflict: str | None,
                        accepted: int) -> None:
@@ -672,44 +576,3 @@ def _insert_preference(cursor, participant_id: int, instance: str | None,
          accepted, time.time()))
 
 
-class BodyLimit:
-    """ASGI middleware: 413 for a request body over ``limit`` bytes, declared or streamed.
-
-    The body is read here, at most ``limit`` bytes of it, before the application sees the
-    request, and then handed on whole.
-    """
-
-    def __init__(self, app, limit: int, error_page) -> None:
-        self.app, self.limit, self.error_page = app, limit, error_page
-
-    async def __call__(self, scope, receive, send) -> None:
-        if scope["type"] != "http" or scope["method"] in ("GET", "HEAD"):
-            await self.app(scope, receive, send)
-            return
-        declared = dict(scope["headers"]).get(b"content-length", b"0")
-        too_big = self.error_page(413, f"A request body may have at most {self.limit} bytes.")
-        if not declared.isdigit() or int(declared) > self.limit:
-            await too_big(scope, receive, send)
-            return
-        chunks, size = [], 0
-        while True:
-            message = await receive()
-            if message["type"] == "http.disconnect":
-                return
-            chunks.append(message.get("body", b""))
-            size += len(chunks[-1])
-            if size > self.limit:
-                await too_big(scope, receive, send)
-                return
-            if not message.get("more_body", False):
-                break
-        body, handed = b"".join(chunks), False
-
-        async def replay():
-            nonlocal handed
-            if handed:
-                return await receive()
-            handed = True
-            return {"type": "http.request", "body": body, "more_body": False}
-
-        await self.app(scope, replay, send)

@@ -6,7 +6,7 @@ import html
 import sqlite3
 
 import httpx
-from navexplain.sim.study.app import MAX_BODY
+from navexplain.sim.study.forms import MAX_BODY
 
 from tests.study.conftest import arrive, hidden_fields, through_preference
 
