@@ -1,93 +1,130 @@
 """The map as a flat picture (Pillow only, no PyBullet), in the colours of the GIF.
 
-White corridor, red crowded passage, blue start and destination, a yellow star on each
-landmark, near-black obstacles, thin grey grid lines, and optionally each cell's id (the
-"grid 12" every explanation speaks of), the planned route and the robot. Used where a
-map must be shown without a physics client: the Gymnasium grid environment's
-``rgb_array`` frames and the study's map pictures.
+White corridor, red crowded passage, blue start and destination (marked S and D), a
+yellow star on each landmark, near-black obstacles, grey grid lines (the colours of
+``navexplain.sim.scene.COLOURS``, which the GIF's floor uses); every free cell numbered
+with its id, the "grid 12" every explanation speaks of; optionally the planned route as
+the GIF's purple line with an arrowhead, and the robot. Used where a map is shown
+without a physics client: the study's map pictures and the Gymnasium grid environment's
+``rgb_array`` frames.
 """
 
 from __future__ import annotations
 
+import functools
+import io
 from collections.abc import Sequence
 
-import numpy as np
 from navexplain.planning import CellKind, GridMap
-from navexplain.sim.render import _font, _rgb
+from navexplain.sim.render import ROUTE
 from navexplain.sim.scene import COLOURS, star_outline
-from PIL import Image, ImageDraw
+from PIL import Image, ImageDraw, ImageFont
 
-__all__ = ["ROBOT", "ROUTE", "map_picture"]
+__all__ = ["map_picture", "map_png"]
 
-#: The robot's disc and the route line (as in the GIF: a dark disc, a blue route).
-ROBOT = (40, 40, 48)
-ROUTE = (40, 110, 230)
-
-_TILE = {
-    CellKind.CROWDED: "crowded",
-    CellKind.START: "endpoint",
-    CellKind.DESTINATION: "endpoint",
-    CellKind.OBSTACLE: "obstacle",
-}
+#: The picture's width in pixels when the map allows; cells stay between these sizes.
+_TARGET_WIDTH, _MIN_CELL, _MAX_CELL = 480, 24, 60
+_FILL = {CellKind.CORRIDOR: "corridor", CellKind.CROWDED: "crowded",
+         CellKind.OBSTACLE: "obstacle", CellKind.START: "endpoint",
+         CellKind.DESTINATION: "endpoint", CellKind.LANDMARK: "corridor"}
+_DARK_INK, _LIGHT_INK = (40, 44, 52), (255, 255, 255)
+_ROBOT = (40, 40, 48)
 
 
-def _cell_box(grid_map: GridMap, cell: int, cell_px: int) -> tuple[int, int, int, int]:
-    row, col = grid_map.row_col(cell)
-    return col * cell_px, row * cell_px, (col + 1) * cell_px, (row + 1) * cell_px
+def _rgb(name_or_colour: str | Sequence[float]) -> tuple[int, int, int]:
+    """8-bit RGB of a ``COLOURS`` name or a 0..1 colour."""
+    colour = COLOURS[name_or_colour] if isinstance(name_or_colour, str) else name_or_colour
+    return tuple(round(255 * channel) for channel in colour[:3])
 
 
-def _centre(grid_map: GridMap, cell: int, cell_px: int) -> tuple[float, float]:
-    left, top, right, bottom = _cell_box(grid_map, cell, cell_px)
-    return (left + right) / 2, (top + bottom) / 2
+@functools.lru_cache(maxsize=8)
+def _font(size: int) -> ImageFont.ImageFont:
+    return ImageFont.load_default(size=size)
 
 
-def map_picture(grid_map: GridMap, cell_px: int = 48, *, numbers: bool = True,
-                route: Sequence[int] = (), robot: int | None = None) -> Image.Image:
-    """The map drawn top-down, north up, ``cell_px`` pixels a cell (RGB image).
+def cell_side(grid_map: GridMap) -> int:
+    """The side of a cell in pixels: about 480 px across, each cell 24 to 60 px."""
+    return max(_MIN_CELL, min(_MAX_CELL, _TARGET_WIDTH // grid_map.num_cols))
+
+
+def map_picture(grid_map: GridMap, side: int | None = None, *, route: Sequence[int] = (),
+                robot: int | None = None) -> Image.Image:
+    """The map drawn top-down, north up, ``side`` pixels a cell (default ``cell_side``).
 
     Args:
         grid_map: the map.
-        cell_px: the side of a cell in pixels (at least 8; numbers need about 20).
-        numbers: write each free cell's id in its top-left corner.
-        route: cells to join with the route line, in order (e.g. the nominal route).
+        side: the side of a cell in pixels (at least 12).
+        route: the cells of a route, start first, drawn as a line with an arrowhead.
         robot: the cell to draw the robot in, if any.
 
     Example:
         >>> from navexplain.planning import load_map
         >>> map_picture(load_map("paper"), 40).size
-        (200, 200)
+        (201, 201)
     """
-    if cell_px < 8:
-        raise ValueError(f"cell_px must be at least 8, got {cell_px}")
-    image = Image.new("RGB", (grid_map.num_cols * cell_px, grid_map.num_rows * cell_px),
-                      _rgb(COLOURS["corridor"]))
+    side = cell_side(grid_map) if side is None else int(side)
+    if side < 12:
+        raise ValueError(f"a cell must be at least 12 pixels wide, got {side}")
+    image = Image.new("RGB", (side * grid_map.num_cols + 1, side * grid_map.num_rows + 1),
+                      _rgb("corridor"))
     draw = ImageDraw.Draw(image)
-    grid_line = _rgb(COLOURS["grid"])
+    font = _font(max(9, side // 3))
     for cell in range(grid_map.num_cells):
+        left, top = _corner(grid_map, cell, side)
         kind = grid_map.kind(cell)
-        box = _cell_box(grid_map, cell, cell_px)
-        fill = _rgb(COLOURS[_TILE[kind]]) if kind in _TILE else None
-        draw.rectangle(box, fill=fill, outline=grid_line)
+        draw.rectangle((left, top, left + side, top + side), fill=_rgb(_FILL[kind]),
+                       outline=_rgb("grid"))
+        x, y = left + side / 2, top + side / 2
         if kind is CellKind.LANDMARK:
-            centre = np.asarray(_centre(grid_map, cell, cell_px))
-            star = star_outline(0.38 * cell_px) * np.array([1.0, -1.0]) + centre  # y down
-            draw.polygon([tuple(point) for point in star], fill=_rgb(COLOURS["landmark"]))
+            outline = star_outline(side * 0.3)
+            draw.polygon([(x + dx, y + side * 0.08 - dy) for dx, dy in outline],
+                         fill=_rgb("landmark"), outline=_rgb("obstacle"))
+        if kind is CellKind.OBSTACLE:
+            continue
+        ink = _LIGHT_INK if kind in (CellKind.CROWDED, CellKind.START,
+                                     CellKind.DESTINATION) else _DARK_INK
+        draw.text((left + 3, top + 2), str(cell), fill=ink, font=font)
+        letter = {CellKind.START: "S", CellKind.DESTINATION: "D"}.get(kind)
+        if letter:
+            draw.text((x, y + side * 0.12), letter, fill=ink, font=_font(max(10, side // 2)),
+                      anchor="mm")
     if len(route) > 1:
-        draw.line([_centre(grid_map, cell, cell_px) for cell in route], fill=ROUTE,
-                  width=max(2, cell_px // 12), joint="curve")
+        _draw_route(draw, [_centre(grid_map, cell, side) for cell in route], side)
     if robot is not None:
-        x, y = _centre(grid_map, robot, cell_px)
-        radius = 0.3 * cell_px
-        draw.ellipse((x - radius, y - radius, x + radius, y + radius), fill=ROBOT,
-                     outline=(255, 255, 255), width=max(1, cell_px // 24))
-    if numbers and cell_px >= 16:
-        font = _font(max(8, cell_px // 4))
-        for cell in range(grid_map.num_cells):
-            kind = grid_map.kind(cell)
-            if kind is CellKind.OBSTACLE:
-                continue
-            left, top, _, _ = _cell_box(grid_map, cell, cell_px)
-            on_dark = kind in (CellKind.CROWDED, CellKind.START, CellKind.DESTINATION)
-            draw.text((left + 3, top + 2), str(cell), font=font,
-                      fill=(255, 255, 255) if on_dark else (70, 72, 80))
+        x, y = _centre(grid_map, robot, side)
+        radius = 0.3 * side
+        draw.ellipse((x - radius, y - radius, x + radius, y + radius), fill=_ROBOT,
+                     outline=_LIGHT_INK, width=max(1, side // 24))
     return image
+
+
+def map_png(grid_map: GridMap, route: Sequence[int] = ()) -> bytes:
+    """``map_picture`` (with ``route``, if any) as PNG bytes."""
+    buffer = io.BytesIO()
+    map_picture(grid_map, route=route).save(buffer, format="PNG", optimize=True)
+    return buffer.getvalue()
+
+
+def _corner(grid_map: GridMap, cell: int, side: int) -> tuple[int, int]:
+    row, col = grid_map.row_col(cell)
+    return col * side, row * side
+
+
+def _centre(grid_map: GridMap, cell: int, side: int) -> tuple[float, float]:
+    left, top = _corner(grid_map, cell, side)
+    return left + side / 2, top + side / 2
+
+
+def _draw_route(draw: ImageDraw.ImageDraw, points: list[tuple[float, float]],
+                side: int) -> None:
+    """A line through ``points`` (cell centres) with an arrowhead at its end."""
+    colour = _rgb(ROUTE)
+    draw.line(points, fill=colour, width=max(2, side // 10), joint="curve")
+    (x0, y0), (x1, y1) = points[-2], points[-1]
+    length = max(1e-9, ((x1 - x0) ** 2 + (y1 - y0) ** 2) ** 0.5)
+    ux, uy = (x1 - x0) / length, (y1 - y0) / length
+    tip = (x1 - ux * side * 0.3, y1 - uy * side * 0.3)
+    size = side * 0.22
+    draw.polygon([tip, (tip[0] - ux * size - uy * size, tip[1] - uy * size + ux * size),
+                  (tip[0] - ux * size + uy * size, tip[1] - uy * size - ux * size)],
+                 fill=colour)

@@ -33,6 +33,7 @@ from jinja2 import Environment, FileSystemLoader, select_autoescape
 from navexplain.explanation import PreferenceError, questions
 from navexplain.explanation.preference import ELEMENTS
 from navexplain.planning import GridMDP, Objective, solve
+from navexplain.sim.picture import map_png
 from navexplain.sim.study.database import StudyDatabase
 from navexplain.sim.study.dialogue import Dialogues, InstanceDialogue
 from navexplain.sim.study.elicitation import elicitation_menus, option_label
@@ -47,7 +48,6 @@ from navexplain.sim.study.forms import (
     parse_form,
 )
 from navexplain.sim.study.gif_jobs import GifRenderer
-from navexplain.sim.study.map_picture import map_png
 from navexplain.sim.study.protocol import Protocol
 from starlette.applications import Starlette
 from starlette.concurrency import run_in_threadpool
@@ -497,8 +497,9 @@ class StudyServer:
             raise FormError(404, f"There is no map '{name[:40]}' in your study.")
         key = (name, objective)
         if key not in self._pictures:
-            plan = solve(GridMDP(grid_map), plan_objective) if plan_objective else None
-            self._pictures[key] = map_png(grid_map, plan)
+            route = ([step.cell for step in solve(GridMDP(grid_map), plan_objective).route]
+                     if plan_objective else [])
+            self._pictures[key] = map_png(grid_map, route)
         return Response(self._pictures[key], media_type="image/png",
                         headers={"Cache-Control": "private, max-age=3600"})
 
