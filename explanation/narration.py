@@ -10,6 +10,8 @@ the preference's locality and specificity select (``find_states``); None for the
 * a sideways or backward slip: "... but slipped east into grid 14." (the egocentric corpus
   says "to its left", "to its right", "backwards"; the landmark corpus names what it
   slipped into);
+* an outcome the MDP has no name for (``slip`` None: a diagonal cell, two cells away):
+  "... but was carried off course into grid 9.";
 * a slip into an obstacle or the map's edge: "... but slipped north into an obstacle and
   stayed in grid 13." / "... but slipped east into the wall and stayed in grid 13."; an
   intended move into one (only a policy from elsewhere does that): "... but bumped into an
@@ -50,7 +52,7 @@ class ExecutedStep(NamedTuple):
     action: Action
     intended_cell: int
     outcome_cell: int
-    slip: SlipKind
+    slip: SlipKind | None  # None: an outcome no slip kind names ("other")
 
 
 _EGOCENTRIC_SLIPS = {SlipKind.LEFT: "to its left", SlipKind.RIGHT: "to its right",
@@ -108,6 +110,8 @@ def _sentence(context: RouteContext, step: ExecutedStep, corpus: Corpus,
                                       and step.outcome_cell != step.cell):
         return f"The robot {action_words} {place_words}."
     tried = f"The robot tried to {base_form(action_words)} {place_words} but"
+    if step.slip is None:
+        return f"{tried} was carried off course {_outcome_place(context, step, corpus)}."
     if step.outcome_cell == step.cell:
         stayed = _stayed_place(context, step, corpus)
         direction = step.slip.direction(step.action)
@@ -148,9 +152,10 @@ def narrate(steps: Sequence[ExecutedStep], plan: Plan,
     sentences: list[str | None] = []
     for step in steps:
         step = ExecutedStep(int(step.cell), Action(step.action), int(step.intended_cell),
-                            int(step.outcome_cell), SlipKind(step.slip))
+                            int(step.outcome_cell),
+                            None if step.slip is None else SlipKind(step.slip))
         told = step.cell in selected
         sentences.append(_sentence(context, step, preference.corpus, heading) if told else None)
         if step.action is not Action.STOP:
-            heading = heading_after(step.action, step.slip)
+            heading = None if step.slip is None else heading_after(step.action, step.slip)
     return tuple(sentences)

@@ -1,12 +1,13 @@
-"""Executing a finalized plan in PyBullet: the closed loop of policy, slip and physics.
+"""Executing a finalized plan in PyBullet: the closed loop of policy, disturbances and physics.
 
 The loop (the spec's "Execution in simulation"):
     The robot starts centred on the start cell, facing north. Each step it reads its cell
-    from the simulated pose, takes the plan's action there, draws the step's outcome from
-    the MDP's transition model (``navexplain.sim.slip.draw_transition``, one seeded NumPy generator
-    per run) and physically realises it (``navexplain.sim.slip.realise``). The cell it ends in is
-    read back from the pose, and the next step applies the policy in that cell. The run
-    ends with ``stop`` at the destination, or after ``max_steps`` steps.
+    from the simulated pose, takes the plan's action there and carries it out
+    (``navexplain.sim.slip.carry_out``) while the move's disturbances, drawn from one
+    seeded NumPy generator per run (``DisturbanceParameters.sample``), act on it. Where the
+    robot ends is read from the pose (``navexplain.sim.slip.classify``); nothing draws the
+    outcome. The next step applies the policy in that cell. The run ends with ``stop`` at
+    the destination, or after ``max_steps`` steps.
 
 Determinism:
     A fresh ``p.DIRECT`` client per run, a fixed time step and the same sequence of
@@ -16,7 +17,7 @@ Determinism:
     after the physics, from recorded poses, so rendering cannot change the run.
 
 Outputs (``execute_plan``): ``trace.json``, ``narration.txt`` and ``run.gif``, each
-written atomically (``navexplain.sim.output``).
+written atomically (``navexplain.sim.output``); or, without a folder, the frames in memory.
 """
 
 from __future__ import annotations
@@ -31,12 +32,13 @@ from typing import NamedTuple
 import numpy as np
 from navexplain.explanation import ExecutedStep, Preference, narrate
 from navexplain.explanation.corpus import blocker
-from navexplain.planning import Action, GridMDP, Plan, SlipKind, Transition, nominal_route
+from navexplain.planning import Action, GridMDP, Plan, SlipKind, nominal_route
+from navexplain.sim.disturbances import DisturbanceParameters, MoveDisturbances, load_parameters
 from navexplain.sim.gif import DEFAULT_FPS, write_gif
 from navexplain.sim.output import atomic_write_json, atomic_write_text
 from navexplain.sim.robot import TIME_STEP, Pose, Robot, import_pybullet
 from navexplain.sim.scene import Scene, build_scene, cell_center
-from navexplain.sim.slip import StepOutcome, draw_transition, realise, realised_slip
+from navexplain.sim.slip import StepOutcome, carry_out, classify
 
 __all__ = [
     "FRAME_INTERVAL",
@@ -72,8 +74,8 @@ class TraceStep:
         cell: where the robot stood, read from its pose.
         action: the plan's action in ``cell``.
         intended_cell: where ``action`` leads without a slip (``cell`` when blocked).
-        drawn: the outcome drawn from the transition model.
-        outcome: how the step really ended, read from the pose after it.
+        outcome: how the step really ended, read from the pose after it, with the
+            disturbances that acted and whether the bumper touched anything.
         start_time, end_time: simulated seconds since the run began.
         pose: the robot's pose at ``end_time``.
     """
@@ -82,7 +84,6 @@ class TraceStep:
     cell: int
     action: Action
     intended_cell: int
-    drawn: Transition
     outcome: StepOutcome
     start_time: float
     end_time: float
@@ -90,7 +91,7 @@ class TraceStep:
 
     @property
     def executed_step(self) -> ExecutedStep:
-        """The step as the narration takes it."""
+        """The step as the narration takes it (slip None for ``other``)."""
         return ExecutedStep(self.cell, self.action, self.intended_cell, self.outcome.cell,
                             self.outcome.slip)
 
@@ -102,8 +103,10 @@ class TraceStep:
             "action": self.action.word,
             "intended_cell": self.intended_cell,
             "outcome_cell": self.outcome.cell,
-            "slip": self.outcome.slip.value,
+            "slip": self.outcome.label,
             "bump": self.outcome.bump,
+            "contact": self.outcome.contact,
+            "causes": list(self.outcome.causes),
             "start_time": _round(self.start_time),
             "time": _round(self.end_time),
             "pose": {"x": _round(self.pose.x), "y": _round(self.pose.y),
@@ -119,12 +122,18 @@ class FrameSample(NamedTuple):
         step: index of the step under way.
         position: the base's ``(x, y, z)``.
         orientation: the base's quaternion ``(x, y, z, w)``.
+        active: the disturbances acting now (``traction_loss``, ``push_left``, ...).
+        push_direction: the world direction (radians) of a push acting now, or None.
+        contact: whether the bumper touches an obstacle or the wall now.
     """
 
     time: float
     step: int
     position: tuple[float, float, float]
     orientation: tuple[float, float, float, float]
+    active: tuple[str, ...] = ()
+    push_direction: float | None = None
+    contact: bool = False
 
 
 @dataclass(frozen=True)
@@ -137,9 +146,11 @@ class ExecutionResult:
         reached_destination: whether the run ended with ``stop`` at the destination.
         simulated_time: simulated seconds of the whole run.
         physics_seconds: wall-clock seconds the physics loop took (not in the trace).
-        frame_count: frames rendered for ``run.gif`` (0 without a GIF); the file may hold
-            fewer, as identical consecutive frames are merged into one longer frame.
+        frame_count: frames rendered (0 without a GIF); ``run.gif`` may hold fewer, as
+            identical consecutive frames are merged into one longer frame.
         files: name -> path of every file written.
+        frames: the captioned frames, HxWx3 uint8 arrays, when they were rendered (with
+            ``gif``), in memory even when no folder was given; else empty.
     """
 
     steps: tuple[TraceStep, ...]
@@ -149,6 +160,7 @@ class ExecutionResult:
     physics_seconds: float
     frame_count: int
     files: dict[str, Path]
+    frames: tuple[np.ndarray, ...] = ()
 
     @property
     def speed_up(self) -> float:
@@ -170,14 +182,25 @@ class Simulation:
     """A fresh PyBullet DIRECT client holding a map's scene and the robot (a context manager).
 
     Args:
-        mdp: the MDP whose map is built and whose transition model draws the slips.
+        mdp: the MDP whose map is built (its transition model is not used here: the
+            disturbances decide the outcomes).
         time_step: the physics tick in seconds.
         cell: where the robot starts (default: the map's start), facing north.
+        parameters: the disturbances' parameters (default: the shipped calibration,
+            ``navexplain.sim.disturbances.load_parameters()``).
+        noise_scale: multiplies every disturbance's probability and magnitude (0: none).
     """
 
-    def __init__(self, mdp: GridMDP, time_step: float = TIME_STEP, cell: int | None = None):
+    def __init__(self, mdp: GridMDP, time_step: float = TIME_STEP, cell: int | None = None,
+                 parameters: DisturbanceParameters | None = None, noise_scale: float = 1.0):
+        if not noise_scale >= 0 or math.isinf(noise_scale):
+            raise ValueError(f"noise_scale must be a finite number >= 0, got {noise_scale}")
         pybullet = import_pybullet()
         self.mdp = mdp
+        self.parameters = load_parameters() if parameters is None else parameters
+        self.noise_scale = float(noise_scale)
+        #: The disturbances of the move under way (None between moves).
+        self.disturbances: MoveDisturbances | None = None
         self.client = pybullet.connect(pybullet.DIRECT)
         try:
             self.scene: Scene = build_scene(self.client, mdp.grid_map)
@@ -205,14 +228,40 @@ class Simulation:
         pose = self.robot.pose()
         return self.scene.cell_at(pose.x, pose.y)
 
+    def set_floor_friction(self, friction: float) -> None:
+        """Set the floor's Coulomb friction coefficient (the scene's default is 1.0)."""
+        import_pybullet().changeDynamics(self.scene.floor, -1, lateralFriction=friction,
+                                         physicsClientId=self.client)
+
+    def reset(self, cell: int, yaw: float = START_YAW) -> None:
+        """Put the robot at rest on ``cell``'s centre facing ``yaw``, its estimate exact.
+
+        Raises:
+            ValueError: when ``cell`` is not on the map.
+        """
+        self.robot.place(*cell_center(self.mdp.grid_map, cell), yaw)
+
     def step(self, index: int, cell: int, action: Action,
              rng: np.random.Generator) -> TraceStep:
-        """Draw and realise one step of ``action`` from ``cell``; the outcome read from the pose."""
+        """Command one move of ``action`` from ``cell`` under disturbances drawn from ``rng``.
+
+        The outcome is read from the pose after the robot has settled (see
+        ``navexplain.sim.slip``).
+
+        Raises:
+            SettleError, ControlError: on a simulation fault (``navexplain.sim.slip``).
+        """
         start_time = self.robot.time
-        drawn = draw_transition(self.mdp, cell, action, rng)
-        realise(self.robot, self.mdp, cell, action, drawn)
-        outcome = realised_slip(self.mdp, cell, action, self.cell(), drawn.slip)
-        return TraceStep(index, cell, action, self.mdp.move(cell, action), drawn, outcome,
+        disturbances = (MoveDisturbances(None, ()) if action is Action.STOP
+                        else self.parameters.sample(rng, self.noise_scale))
+        self.disturbances = disturbances
+        try:
+            report = carry_out(self.robot, self.mdp, cell, action, disturbances, rng)
+        finally:
+            self.disturbances = None
+        outcome = classify(self.mdp, cell, action, self.cell(), report.contact_angle,
+                           tuple(sorted(disturbances.causes)))
+        return TraceStep(index, cell, action, self.mdp.move(cell, action), outcome,
                          start_time, self.robot.time, self.robot.pose())
 
     def run(self, plan: Plan, seed: int, max_steps: int | None = None,
@@ -222,14 +271,14 @@ class Simulation:
 
         Args:
             plan: the finalized plan; its MDP must be this simulation's.
-            seed: the seed of the run's NumPy generator (the slip draws).
+            seed: the seed of the run's NumPy generator (the disturbances' draws).
             max_steps: the step cap (default: ten times the nominal route, at least 100).
             progress: called once per executed step.
             on_step: called with a step's index as it begins (e.g. to tag frames).
 
         Raises:
             ValueError: when ``plan`` belongs to another MDP.
-            ControlError, RealisationError: on a simulation fault (see ``navexplain.sim.slip``).
+            SettleError, ControlError: on a simulation fault (see ``navexplain.sim.slip``).
         """
         if plan.mdp is not self.mdp:
             raise ValueError("the plan was made for another MDP than this simulation's; build "
@@ -255,26 +304,38 @@ class Simulation:
         return tuple(steps)
 
 
+#: What each disturbance did, in a progress line's words.
+_CAUSE_WORDS = {"traction_loss": "the wheels lost grip", "push_left": "pushed to its left",
+                "push_right": "pushed to its right", "push_back": "pushed back"}
+
+
 def describe_step(mdp: GridMDP, step: TraceStep) -> str:
-    """A progress line: ``step 3: grid 22 north -> grid 17`` plus what went wrong, if anything."""
+    """A progress line: ``step 3: grid 22 north -> grid 17`` plus what happened, if anything."""
     line = f"step {step.index + 1}: grid {step.cell} {step.action.word}"
     if step.action is Action.STOP:
         return f"{line} (arrived at {mdp.grid_map.place_name(step.cell) or 'the destination'})"
     line += f" -> grid {step.outcome.cell}"
-    if step.outcome.bump:
-        what = blocker(mdp.grid_map, step.cell, step.outcome.slip.direction(step.action))
-        slipped = ("" if step.outcome.slip is SlipKind.INTENDED
-                   else f"slipped {step.outcome.slip.value}, ")
-        return f"{line} ({slipped}bumped into {what} and came back)"
-    if step.outcome.slip is SlipKind.STAY:
-        return f"{line} (the wheels spun: stayed put)"
-    if step.outcome.slip is not SlipKind.INTENDED:
-        return f"{line} (slipped {step.outcome.slip.value})"
-    return line
+    outcome = step.outcome
+    causes = ", ".join(_CAUSE_WORDS[cause] for cause in outcome.causes)
+    if outcome.bump:
+        what = blocker(mdp.grid_map, step.cell, outcome.slip.direction(step.action))
+        slipped = "" if outcome.slip is SlipKind.INTENDED else f"slipped {outcome.label}, "
+        happened = f"{slipped}bumped into {what} and came back"
+    elif outcome.slip is SlipKind.INTENDED:
+        happened = "" if not causes else "went on"
+    elif outcome.slip is None:
+        happened = "ended off course, in no neighbour of its cell"
+    elif outcome.slip is SlipKind.STAY:
+        happened = "stayed put"
+    else:
+        happened = f"slipped {outcome.label}"
+    if not happened:
+        return line
+    return f"{line} ({happened}{': ' + causes if causes else ''})"
 
 
 def trace_document(plan: Plan, seed: int, steps: Sequence[TraceStep],
-                   time_step: float = TIME_STEP) -> dict:
+                   time_step: float = TIME_STEP, noise_scale: float = 1.0) -> dict:
     """The ``trace.json`` document: the run's settings and one entry per executed step."""
     mdp = plan.mdp
     model = mdp.transition_model
@@ -287,6 +348,7 @@ def trace_document(plan: Plan, seed: int, steps: Sequence[TraceStep],
                              **{slip.value: round(model.probability(slip), 12)
                                 for slip in SlipKind if slip is not SlipKind.INTENDED}},
         "time_step": time_step,
+        "noise_scale": noise_scale,
         "start": mdp.start,
         "destination": mdp.destination,
         "reached_destination": _reached(steps),
@@ -297,48 +359,67 @@ def trace_document(plan: Plan, seed: int, steps: Sequence[TraceStep],
 
 
 class _FrameRecorder:
-    """Records the robot's pose every ``interval`` simulated seconds, tagged with the step."""
+    """Records the robot's pose every ``interval`` simulated seconds, tagged with the step.
 
-    def __init__(self, robot: Robot, interval: float):
-        self.every = max(1, round(interval / robot.time_step))
+    Each sample also keeps what disturbs the robot then, for the GIF's marks.
+    """
+
+    def __init__(self, simulation: Simulation, interval: float):
+        self.simulation = simulation
+        self.every = max(1, round(interval / simulation.robot.time_step))
         self.step = 0
         self.samples: list[FrameSample] = []
-        self.record(robot)
+        self.record(simulation.robot)
 
     def record(self, robot: Robot) -> None:
         """Keep the current base pose (the ``on_tick`` hook; only every ``every`` ticks)."""
         if robot.ticks % self.every == 0:
             position, orientation = robot.base_state()
-            self.samples.append(FrameSample(robot.time, self.step, position, orientation))
+            disturbances = self.simulation.disturbances
+            active = disturbances.active if disturbances else ()
+            direction = disturbances.push_direction if disturbances else None
+            self.samples.append(FrameSample(robot.time, self.step, position, orientation,
+                                            active, direction,
+                                            robot.bumper_contact() is not None))
 
     def begin_step(self, index: int) -> None:
         """Frames from now on belong to step ``index``."""
         self.step = index
 
 
+#: Simulated seconds the GIF lingers on the last step's caption after the run.
+_LAST_CAPTION_HOLD = 1.5
+
+
 def execute_plan(plan: Plan, preference: Preference, out_dir: str | Path | None, seed: int,
                  gif: bool = True, progress: Progress | None = None, *,
                  max_steps: int | None = None, time_step: float = TIME_STEP,
-                 frame_interval: float = FRAME_INTERVAL, **render_options) -> ExecutionResult:
+                 frame_interval: float = FRAME_INTERVAL, noise_scale: float = 1.0,
+                 parameters: DisturbanceParameters | None = None,
+                 **render_options) -> ExecutionResult:
     """Execute a finalized plan in PyBullet, narrate it, and write the run's files.
 
     Args:
-        plan: the finalized plan (its MDP gives the map and the transition model).
+        plan: the finalized plan (its MDP gives the map).
         preference: the user's preference, for the narration's wording and selection.
         out_dir: the folder for ``trace.json``, ``narration.txt`` and ``run.gif``; created
             if missing (the command line checks it first with ``prepare_output_folder``).
-            None writes nothing (benchmarks, tests).
-        seed: the seed of the slip draws; the same seed gives the same trace, byte for byte.
-        gif: render ``run.gif`` (frames every ``frame_interval`` simulated seconds, each
-            captioned with the narration of the step it shows).
+            None writes nothing; the frames, when rendered, stay in ``result.frames``.
+        seed: the seed of the disturbances; the same seed gives the same trace and GIF,
+            byte for byte.
+        gif: render the frames (every ``frame_interval`` simulated seconds, each captioned
+            with the narration of the last step that has ended) and, with a folder, write
+            ``run.gif``.
         progress: ``progress(index, total_or_None, message)`` per step, then per frame.
         max_steps: the step cap (see ``Simulation.run``).
         time_step: the physics tick, in seconds.
         frame_interval: simulated seconds between frames.
+        noise_scale: multiplies every disturbance (see ``Simulation``).
+        parameters: the disturbances' parameters (default: the shipped calibration).
         **render_options: passed to the GIF renderer (e.g. ``size``).
 
     Raises:
-        ValueError: when ``seed`` is negative.
+        ValueError: when ``seed`` or ``noise_scale`` is negative.
         OutputError: when a file cannot be written.
     """
     if int(seed) < 0:
@@ -347,26 +428,30 @@ def execute_plan(plan: Plan, preference: Preference, out_dir: str | Path | None,
     folder = None if out_dir is None else Path(out_dir)
     if folder is not None:
         folder.mkdir(parents=True, exist_ok=True)
-    with Simulation(plan.mdp, time_step) as simulation:
-        recorder = (_FrameRecorder(simulation.robot, frame_interval)
-                    if gif and folder is not None else None)
+    frames: list[np.ndarray] = []
+    with Simulation(plan.mdp, time_step, parameters=parameters,
+                    noise_scale=noise_scale) as simulation:
+        recorder = _FrameRecorder(simulation, frame_interval) if gif else None
         simulation.robot.on_tick = recorder.record if recorder else None
         began = time.perf_counter()
         steps = simulation.run(plan, seed, max_steps, progress,
                                on_step=recorder.begin_step if recorder else None)
         physics_seconds = time.perf_counter() - began
+        if recorder is not None:
+            recorder.begin_step(len(steps))  # after the run: the last caption lingers
+            simulation.robot.hold(_LAST_CAPTION_HOLD)
         simulation.robot.on_tick = None
         narration = narrate([step.executed_step for step in steps], plan, preference)
         files: dict[str, Path] = {}
-        frame_count = 0
-        if folder is not None and recorder is not None:
+        if recorder is not None and steps:
             frames = list(_captioned_frames(simulation, plan, recorder.samples, narration,
                                             progress, render_options))
-            write_gif(folder / "run.gif", frames, fps=1.0 / frame_interval)
-            frame_count = len(frames)
-            files["run.gif"] = folder / "run.gif"
+            if folder is not None:
+                write_gif(folder / "run.gif", frames, fps=1.0 / frame_interval)
+                files["run.gif"] = folder / "run.gif"
     if folder is not None:
-        atomic_write_json(folder / "trace.json", trace_document(plan, seed, steps, time_step))
+        atomic_write_json(folder / "trace.json",
+                          trace_document(plan, seed, steps, time_step, noise_scale))
         atomic_write_text(folder / "narration.txt",
                           "".join(f"{line}\n" for line in narration if line is not None))
         files.update({"trace.json": folder / "trace.json",
@@ -375,7 +460,7 @@ def execute_plan(plan: Plan, preference: Preference, out_dir: str | Path | None,
         steps=steps, narration=narration,
         reached_destination=_reached(steps),
         simulated_time=steps[-1].end_time if steps else 0.0, physics_seconds=physics_seconds,
-        frame_count=frame_count, files=files)
+        frame_count=len(frames), files=files, frames=tuple(frames))
 
 
 def _captioned_frames(simulation: Simulation, plan: Plan, samples: Sequence[FrameSample],
@@ -384,8 +469,9 @@ def _captioned_frames(simulation: Simulation, plan: Plan, samples: Sequence[Fram
     """Replay the recorded poses in the run's client and render each as a captioned frame.
 
     The robot is the only moving body, so putting its base back at a recorded pose shows
-    the scene exactly as it was then. A frame's caption is the narration of the step it
-    shows (blank where the preference selects no sentence for that step).
+    the scene exactly as it was then. While step ``k`` is under way its frames carry the
+    narration of step ``k - 1``, which has happened (blank before the first step ends, and
+    where the preference selects no sentence); after the run, the last step's.
     """
     from navexplain.sim.render import Renderer
 
@@ -397,8 +483,10 @@ def _captioned_frames(simulation: Simulation, plan: Plan, samples: Sequence[Fram
     for number, sample in enumerate(samples, start=1):
         simulation.robot.show(sample.position, sample.orientation)
         trail.append(sample.position[:2])
-        step = min(sample.step, total_steps - 1)
-        yield renderer.capture(sample.position[:2], trail, narration[step] or "",
-                               f"step {step + 1} of {total_steps}")
+        step = min(sample.step, total_steps)
+        caption = (narration[step - 1] or "") if step > 0 else ""
+        label = (f"step {step + 1} of {total_steps}" if step < total_steps
+                 else f"done: {total_steps} steps")
+        yield renderer.capture(sample.position[:2], trail, caption, label)
         if progress is not None:
             progress(number, len(samples), "rendering frames")

@@ -1,24 +1,29 @@
-"""Slip noise calibrated to the MDP: draw each step's outcome, then realise it physically.
+"""One move carried out in the physics, and its outcome read from where the robot ended.
 
-The draw (the paper's transition model, section III-A):
-    ``GridMDP.successors(cell, action)`` lists one ``Transition(next_state, probability,
-    slip)`` per ``SlipKind``; one uniform number ``u`` from the run's seeded NumPy
-    generator picks the first outcome whose cumulative probability exceeds ``u``. So a
-    step ends as the model says with exactly the model's probabilities, whatever the
-    success probability and split.
+Nothing here draws an outcome. A move (``carry_out``):
+    1. the robot turns, on its estimate, to face the intended move, and sets off toward the
+       centre of the intended neighbour (through an obstacle or the wall, if that is where
+       the policy points: the bumper will find it); the move's disturbances
+       (``navexplain.sim.disturbances``) start acting;
+    2. the drive ends when the odometry says the robot has arrived, when the bumper
+       touches something, or when the accelerometer feels a jolt (a push, the tyres
+       gripping again after spinning). The robot brakes to rest and takes a localisation
+       fix (``MoveDisturbances.fix``);
+    3. after a jolt, a robot that is still in its starting cell resumes the move (it has
+       not left; the move goes on). Otherwise it settles into the cell the fix says it is
+       in: after a bump it first backs ``BACK_OFF`` metres away from the contact, then it
+       drives to that cell's centre (``settle``), with a fresh fix after every leg, until a
+       fix lies within ``SETTLED_RADIUS`` of the centre. A robot that has not settled after
+       ``MAX_LEGS`` legs raises ``SettleError``: it is never moved by hand.
 
-The physical realisation (``stop`` at the destination is a short rest; every other step
-starts with the robot turning to face the intended move, as it would obeying the policy):
-    * intended: drive to the intended neighbour's centre;
-    * stay: the wheels lose traction and spin in place; the robot stays on its centre;
-    * left / right: a wrong turn, 90 degrees past the intended heading, and a drive into
-      that neighbour;
-    * back: a backward skid, reversing into the neighbour behind;
-    * a bump, whenever the drawn outcome's move is blocked by an obstacle or the border
-      (``next_state == cell``): drive toward the blockage, stop short of it, come back.
-
-The outcome is not copied from the draw: ``realised_slip`` reads it back from the cell the
-robot's simulated pose ended in.
+The outcome (``classify``), from the cell the true pose ended in:
+    * the neighbour a slip kind's move reaches (``intended``, ``left``, ``right``,
+      ``back``), or the starting cell (``stay``);
+    * back in the starting cell after the bumper touched something in a blocked direction:
+      the kind whose direction (relative to the intended move) is nearest to where the
+      bumper was touched, a bump (``"bump": true`` in the trace);
+    * any other cell (a diagonal neighbour, two cells away): ``other`` (``slip`` None),
+      which the MDP has no name for.
 """
 
 from __future__ import annotations
@@ -27,127 +32,186 @@ import math
 from typing import NamedTuple
 
 import numpy as np
-from navexplain.planning import Action, GridMDP, SlipKind, Transition
-from navexplain.sim.robot import BODY_RADIUS, Robot
-from navexplain.sim.scene import CELL_SIZE, action_heading, cell_center
+from navexplain.planning import Action, GridMDP, SlipKind
+from navexplain.sim.disturbances import MoveDisturbances
+from navexplain.sim.robot import POSITION_TOLERANCE, Interruption, Robot, wrap_angle
+from navexplain.sim.scene import CELL_SIZE, action_heading, cell_at, cell_center
 
 __all__ = [
-    "BUMP_REACH",
-    "SPIN_DURATION",
+    "BACK_OFF",
+    "MAX_LEGS",
+    "SETTLED_RADIUS",
     "STOP_DURATION",
-    "RealisationError",
+    "MoveReport",
+    "SettleError",
     "StepOutcome",
-    "draw_transition",
-    "is_bump",
-    "realise",
-    "realised_slip",
+    "carry_out",
+    "classify",
 ]
 
-#: How far a bump drives from the cell centre toward the blockage: to 2 cm short of the
-#: cell's edge, where an obstacle box or the border wall begins.
-BUMP_REACH = CELL_SIZE / 2 - BODY_RADIUS - 0.02
-#: How long the wheels spin in place when the robot stays put, in simulated seconds.
-SPIN_DURATION = 0.8
+#: A fix this close to a cell's centre, in metres, means the robot has settled there.
+SETTLED_RADIUS = 0.05
+#: How far the robot backs away from what its bumper touched, in metres.
+BACK_OFF = 0.1
+#: Legs (drives after a fix) a move may take before the robot counts as unable to settle.
+MAX_LEGS = 8
 #: How long the robot rests at the destination when it stops there, in simulated seconds.
 STOP_DURATION = 0.5
+#: Below this bearing error (radians) the robot drives off without turning first.
+_TURN_FIRST = math.radians(20.0)
+#: The direction of each slip kind's move relative to the intended one (radians, CCW).
+_RELATIVE_ANGLE = {SlipKind.INTENDED: 0.0, SlipKind.LEFT: math.pi / 2,
+                   SlipKind.RIGHT: -math.pi / 2, SlipKind.BACK: math.pi}
 
 
-class RealisationError(RuntimeError):
-    """The robot ended somewhere no outcome of its step can reach (a simulation fault)."""
+class SettleError(RuntimeError):
+    """The robot could not settle into any cell (a simulation fault, never a teleport)."""
 
 
 class StepOutcome(NamedTuple):
-    """How a step really ended, read from the pose: the cell, the slip kind, a bump or not."""
+    """How a step really ended, read from the pose.
+
+    Attributes:
+        cell: the cell the robot's true pose ended in.
+        slip: the slip kind whose move reaches ``cell``; None for ``other``.
+        bump: it touched an obstacle or the wall in a blocked direction and came back.
+        contact: the bumper touched an obstacle or the wall during the step.
+        causes: the disturbances that acted during the step, sorted by name.
+    """
 
     cell: int
-    slip: SlipKind
+    slip: SlipKind | None
     bump: bool
+    contact: bool = False
+    causes: tuple[str, ...] = ()
+
+    @property
+    def label(self) -> str:
+        """The outcome's name in the trace: a slip kind's value, or ``"other"``."""
+        return "other" if self.slip is None else self.slip.value
 
 
-def draw_transition(mdp: GridMDP, cell: int, action: Action,
-                    rng: np.random.Generator) -> Transition:
-    """Draw one outcome of ``action`` in ``cell`` from the MDP's transition model.
+class MoveReport(NamedTuple):
+    """What the robot's sensors noticed during a move."""
 
-    Consumes exactly one ``rng.random()``, so a run's draws depend only on its seed and
-    the sequence of steps.
-
-    Raises:
-        ValueError: when ``action`` is not available in ``cell`` (from ``successors``).
-    """
-    transitions = mdp.successors(cell, action)
-    threshold = rng.random()
-    cumulative = 0.0
-    for transition in transitions:
-        cumulative += transition.probability
-        if threshold < cumulative:
-            return transition
-    return transitions[-1]  # the probabilities' rounding left u just above their sum
+    contact_angle: float | None
+    legs: int
 
 
-def is_bump(cell: int, transition: Transition) -> bool:
-    """Whether the outcome is a blocked move: a slip other than staying that ends in ``cell``."""
-    return transition.slip is not SlipKind.STAY and transition.next_state == int(cell)
+def carry_out(robot: Robot, mdp: GridMDP, cell: int, action: Action,
+              disturbances: MoveDisturbances, rng: np.random.Generator) -> MoveReport:
+    """Command ``action`` from ``cell`` under ``disturbances``; see the module docstring.
 
-
-def realise(robot: Robot, mdp: GridMDP, cell: int, action: Action,
-            transition: Transition) -> None:
-    """Make the robot, standing centred in ``cell``, physically carry out ``transition``.
-
-    See the module docstring for the manoeuvre of each slip kind. The robot ends centred
-    in the outcome cell, at rest, facing the direction it last drove in.
+    Returns where the bumper first touched something (relative to the intended move's
+    heading, radians, or None) and the number of legs driven.
 
     Raises:
-        ControlError: when a controller does not converge (from ``navexplain.sim.robot``).
+        SettleError: when the robot does not settle within ``MAX_LEGS`` legs.
+        ControlError: when a controller does not converge (``navexplain.sim.robot``).
     """
     if action is Action.STOP:
         robot.hold(STOP_DURATION)
-        return
+        return MoveReport(None, 0)
     grid_map = mdp.grid_map
     heading = action_heading(action)
-    robot.turn_to(heading)
     centre_x, centre_y = cell_center(grid_map, cell)
-    if transition.slip is SlipKind.STAY:
-        robot.spin_wheels(SPIN_DURATION)
-        robot.drive_to(centre_x, centre_y, heading)
-        return
-    direction = transition.slip.direction(action)
-    if transition.slip in (SlipKind.LEFT, SlipKind.RIGHT):
-        heading = action_heading(direction)
+    target = (centre_x + CELL_SIZE * math.cos(heading), centre_y + CELL_SIZE * math.sin(heading))
+    robot.encoder_errors = disturbances.encoder_errors
+    robot.before_tick = disturbances.apply
+    contact_angle = None
+    try:
         robot.turn_to(heading)
-    reverse = transition.slip is SlipKind.BACK
-    if is_bump(cell, transition):
-        travel = action_heading(direction)
-        robot.drive_to(centre_x + BUMP_REACH * math.cos(travel),
-                       centre_y + BUMP_REACH * math.sin(travel), heading, reverse=reverse)
-        robot.drive_to(centre_x, centre_y, heading, reverse=not reverse)
-    else:
-        robot.drive_to(*cell_center(grid_map, transition.next_state), heading, reverse=reverse)
+        disturbances.arm(robot)
+        reason = robot.drive_to(*target)
+        moving_on = reason is not Interruption.ARRIVED  # the move itself is still under way
+        for legs in range(1, MAX_LEGS + 1):
+            if reason is Interruption.CONTACT:
+                bearing = _touch_bearing(robot)
+                if contact_angle is None and bearing is not None:
+                    contact_angle = wrap_angle(bearing - heading)
+                robot.brake()
+                if bearing is not None:
+                    _back_away(robot, bearing)
+            robot.brake()
+            disturbances.fix(robot, rng)
+            here = cell_at(grid_map, robot.estimate.x, robot.estimate.y)
+            if here is None:
+                break
+            if reason is Interruption.JOLT and moving_on and here == cell:
+                reason = _go_to(robot, *target)
+                moving_on = reason is not Interruption.ARRIVED
+                continue
+            moving_on = False
+            centre = cell_center(grid_map, here)
+            if math.hypot(robot.estimate.x - centre[0],
+                          robot.estimate.y - centre[1]) < SETTLED_RADIUS:
+                return MoveReport(contact_angle, legs)
+            reason = _go_to(robot, *centre)
+        pose = robot.pose()
+        raise SettleError(
+            f"the robot could not settle into a cell within {MAX_LEGS} legs of its move "
+            f"{action.word} from cell {cell}: it is at ({pose.x:.2f}, {pose.y:.2f}) m; the "
+            "disturbances are too strong for the controller (lower --noise-scale)")
+    finally:
+        disturbances.finish(robot)
+        robot.before_tick = None
+        robot.encoder_errors = (0.0, 0.0)
 
 
-def realised_slip(mdp: GridMDP, cell: int, action: Action, outcome_cell: int | None,
-                  attempted: SlipKind) -> StepOutcome:
-    """The slip kind of a step that started in ``cell`` and ended in ``outcome_cell``.
+def _touch_bearing(robot: Robot) -> float | None:
+    """The true world bearing of where the bumper touches, as its switches sense it."""
+    point = robot.bumper_contact()
+    if point is None:
+        return None
+    pose = robot.pose()
+    return math.atan2(point[1] - pose.y, point[0] - pose.x)
 
-    ``outcome_cell`` comes from the simulated pose. The kind is the one whose move
-    reaches it; where several do (the robot is back in ``cell`` after a bump, and more
-    than one move from ``cell`` is blocked), the manoeuvre the robot ``attempted`` says
-    which. A step that ends back in ``cell`` after a move other than staying is a bump.
 
-    Raises:
-        RealisationError: when no outcome of the step reaches ``outcome_cell``.
+def _back_away(robot: Robot, bearing: float) -> None:
+    """Back ``BACK_OFF`` metres away from a touch at world ``bearing`` (on the estimate).
+
+    The bumper tells the side of the touch relative to the robot: the world bearing minus
+    the true heading. The robot moves that way round from its estimated heading.
     """
+    relative = bearing - robot.pose().yaw
+    away = robot.estimate.yaw + relative + math.pi
+    estimate = robot.estimate
+    _go_to(robot, estimate.x + BACK_OFF * math.cos(away), estimate.y + BACK_OFF * math.sin(away),
+           watch=False)
+
+
+def _go_to(robot: Robot, x: float, y: float, watch: bool = True) -> Interruption:
+    """Drive to a point on the estimate, forward or in reverse, whichever faces it better."""
+    estimate = robot.estimate
+    if math.hypot(x - estimate.x, y - estimate.y) < POSITION_TOLERANCE:
+        return Interruption.ARRIVED
+    bearing = math.atan2(y - estimate.y, x - estimate.x)
+    reverse = abs(wrap_angle(bearing - estimate.yaw)) > math.pi / 2
+    facing = wrap_angle(bearing + math.pi) if reverse else bearing
+    if abs(wrap_angle(facing - estimate.yaw)) > _TURN_FIRST:
+        robot.turn_to(facing)
+    return robot.drive_to(x, y, reverse=reverse, watch=watch)
+
+
+def classify(mdp: GridMDP, cell: int, action: Action, outcome_cell: int | None,
+             contact_angle: float | None, causes: tuple[str, ...] = ()) -> StepOutcome:
+    """The outcome of a step from ``cell`` that ended in ``outcome_cell`` (see the module).
+
+    ``contact_angle`` is where the bumper first touched something, relative to the
+    intended move's heading (None: no touch).
+    """
+    contact = contact_angle is not None
+    if outcome_cell is None:
+        return StepOutcome(-1, None, False, contact, causes)
     if action is Action.STOP:
-        kinds = [SlipKind.INTENDED] if outcome_cell == cell else []
-    else:
-        kinds = [slip for slip in SlipKind
-                 if outcome_cell is not None and mdp.move(cell, slip.direction(action))
-                 == outcome_cell]
-    if not kinds:
-        raise RealisationError(
-            f"the robot went from cell {cell} ({action.word}) to "
-            f"{'off the map' if outcome_cell is None else f'cell {outcome_cell}'}, which "
-            f"no slip of that step reaches; expected one of "
-            f"{sorted({t.next_state for t in mdp.successors(cell, action)})}")
-    slip = attempted if attempted in kinds else kinds[0]
-    bump = action is not Action.STOP and slip is not SlipKind.STAY and outcome_cell == cell
-    return StepOutcome(int(outcome_cell), slip, bump)
+        return StepOutcome(outcome_cell, SlipKind.INTENDED if outcome_cell == cell else None,
+                           False, contact, causes)
+    kinds = [slip for slip in SlipKind if mdp.move(cell, slip.direction(action)) == outcome_cell]
+    if outcome_cell == cell:
+        blocked = [slip for slip in kinds if slip is not SlipKind.STAY]
+        if contact and blocked:
+            nearest = min(blocked, key=lambda slip: abs(wrap_angle(
+                contact_angle - _RELATIVE_ANGLE[slip])))
+            return StepOutcome(outcome_cell, nearest, True, contact, causes)
+        return StepOutcome(outcome_cell, SlipKind.STAY, False, contact, causes)
+    return StepOutcome(outcome_cell, kinds[0] if kinds else None, False, contact, causes)

@@ -7,6 +7,7 @@ import json
 import sys
 
 __all__ = [
+    "add_disturbance_arguments",
     "add_json_argument",
     "add_map_argument",
     "add_objective_argument",
@@ -17,15 +18,54 @@ __all__ = [
     "preset_from_flags",
     "print_result",
     "seed",
+    "transition_model",
 ]
 
 OBJECTIVES = ("shortest", "safest", "balanced")
 
 
 def add_map_argument(parser: argparse.ArgumentParser) -> None:
-    """``MAP``: a map file's path or a bundled map's name."""
+    """``MAP``: a map file's path or a bundled map's name; ``--model FILE``: its slip model."""
     parser.add_argument("map", metavar="MAP",
                         help="a map file (TOML) or a bundled map's name, e.g. 'paper'")
+    parser.add_argument("--model", metavar="FILE", default=None,
+                        help="plan with this transition model file (e.g. written by "
+                             "'navexplain identify'; default: the paper's 0.8 / 0.05 each)")
+
+
+def transition_model(args: argparse.Namespace):
+    """The ``TransitionModel`` of ``--model FILE``, or None for the default.
+
+    Raises:
+        ModelFileError: when the file cannot be read or is not a valid model.
+    """
+    path = getattr(args, "model", None)
+    if path is None:
+        return None
+    from navexplain.sim.identification import load_model
+
+    return load_model(path)
+
+
+def noise_scale(text: str) -> float:
+    """A noise scale: a finite number at least 0 (anything else is a usage error)."""
+    try:
+        value = float(text)
+    except ValueError:
+        value = -1.0
+    if not 0.0 <= value < float("inf"):
+        raise argparse.ArgumentTypeError(f"expected a number at least 0, got '{text}'")
+    return value
+
+
+def add_disturbance_arguments(parser: argparse.ArgumentParser) -> None:
+    """``--params FILE`` (the calibration) and ``--noise-scale F`` (scales every disturbance)."""
+    parser.add_argument("--params", metavar="FILE", default=None,
+                        help="the disturbances' calibration file (default: the shipped one, "
+                             "fitted to 0.8 / 0.05 each)")
+    parser.add_argument("--noise-scale", type=noise_scale, default=1.0, metavar="F",
+                        help="multiply every disturbance's probability and size by F (0: "
+                             "none, the robot always reaches its intended cell; default: 1)")
 
 
 def add_objective_argument(parser: argparse.ArgumentParser, asked: bool = False) -> None:
@@ -108,7 +148,7 @@ def preference_and_plan(args: argparse.Namespace):
 
     grid_map = load_map(args.map)
     preference = Preference.parse(grid_map=grid_map, **preset_from_flags(args, grid_map))
-    return preference, solve(GridMDP(grid_map), preference.objective)
+    return preference, solve(GridMDP(grid_map, transition_model(args)), preference.objective)
 
 
 def add_json_argument(parser: argparse.ArgumentParser) -> None:

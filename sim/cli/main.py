@@ -19,7 +19,8 @@ from navexplain.planning.errors import NavexplainError, shortened
 __all__ = ["COMMANDS", "build_parser", "main", "one_line"]
 
 #: The commands, in the order ``--help`` lists them.
-COMMANDS = ("plan", "explain", "ask", "chat", "run", "demo", "execute", "calibrate", "bench")
+COMMANDS = ("plan", "explain", "ask", "chat", "run", "demo", "execute", "calibrate", "identify",
+            "bench")
 
 EXIT_OK, EXIT_FAILURE, EXIT_BAD_INPUT = 0, 1, 2
 

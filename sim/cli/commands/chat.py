@@ -19,6 +19,7 @@ from navexplain.sim.cli.arguments import (
     add_preference_arguments,
     add_seed_argument,
     preset_from_flags,
+    transition_model,
 )
 from navexplain.sim.cli.terminal import (
     EndOfInput,
@@ -47,7 +48,7 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
 def run(args: argparse.Namespace) -> int:
     """Talk until the plan is final, write the transcript, execute."""
     grid_map = load_map(args.map)
-    session = Session(grid_map, preset_from_flags(args, grid_map))
+    session = Session(grid_map, preset_from_flags(args, grid_map), transition_model(args))
     with output_folder(args, "chat") as folder:
         try:
             talk(session, read_replies(sys.stdin, echo=sys.stdout), sys.stdout)

@@ -13,6 +13,7 @@ import sys
 
 from navexplain.planning import SlipKind
 from navexplain.sim.cli.arguments import (
+    add_disturbance_arguments,
     add_json_argument,
     add_map_argument,
     add_preference_arguments,
@@ -32,7 +33,8 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--out", metavar="DIR",
                         help="the folder for trace.json, narration.txt and run.gif (default: "
                              "a new folder navexplain-out/execute-<time>)")
-    add_seed_argument(parser, "the slip draws")
+    add_seed_argument(parser, "the disturbances")
+    add_disturbance_arguments(parser)
     parser.add_argument("--no-gif", action="store_true",
                         help="render no run.gif (physics only, much faster)")
     parser.add_argument("--force", action="store_true",
@@ -55,19 +57,23 @@ def _progress(index: int, total: int | None, message: str) -> None:
 def run(args: argparse.Namespace) -> int:
     """Plan, execute, narrate, write, report."""
     from navexplain.sim.cli.terminal import output_folder
+    from navexplain.sim.disturbances import load_parameters
     from navexplain.sim.execution import execute_plan
 
     preference, plan = preference_and_plan(args)
+    parameters = load_parameters(args.params)
     grid_map = plan.mdp.grid_map
     with output_folder(args, "execute") as folder:
         result = execute_plan(plan, preference, folder, args.seed, gif=not args.no_gif,
-                              progress=_progress, max_steps=args.max_steps)
+                              progress=_progress, max_steps=args.max_steps,
+                              noise_scale=args.noise_scale, parameters=parameters)
     slips = sum(step.outcome.slip is not SlipKind.INTENDED for step in result.steps)
     bumps = sum(step.outcome.bump for step in result.steps)
     narration = [line for line in result.narration if line is not None]
     document = {
         "map": grid_map.name,
         "seed": args.seed,
+        "noise_scale": args.noise_scale,
         "preference": preference.to_dict(),
         "reached_destination": result.reached_destination,
         "steps_taken": len(result.steps),

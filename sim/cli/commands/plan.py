@@ -36,6 +36,7 @@ from navexplain.sim.cli.arguments import (
     add_map_argument,
     add_objective_argument,
     print_result,
+    transition_model,
 )
 
 HELP = "plan; print the nominal route and its statistics"
@@ -157,7 +158,7 @@ def plan_text(plan: Plan, document: dict) -> str:
 def run(args: argparse.Namespace) -> int:
     """Plan and print."""
     grid_map = load_map(args.map)
-    plan = solve(GridMDP(grid_map), Objective.parse(args.objective))
+    plan = solve(GridMDP(grid_map, transition_model(args)), Objective.parse(args.objective))
     document = plan_document(plan)
     print_result(args, document, plan_text(plan, document))
     return 0
