@@ -11,11 +11,12 @@ Kinematics (unicycle model of a differential drive):
     as PyBullet velocity-control targets under a torque limit, once per physics tick.
 
 Sensors (what the controllers see; they never read the ground-truth pose):
-    * wheel encoders -> odometry: each tick the wheel angle increments ``d_left, d_right``
-      (from the joint states, scaled by the encoders' per-move scale errors
-      ``1 + e_left``, ``1 + e_right``) advance the estimate by ``ds = r (d_r + d_l) / 2``
-      along the estimated heading and turn it by ``r (d_r - d_l) / b``. Spinning wheels
-      therefore fool it: the estimate moves while the robot does not;
+    * wheel encoders and a gyro -> odometry (as a Kobuki fuses them): each tick the wheel
+      angle increments ``d_left, d_right`` (from the joint states, scaled by the encoders'
+      per-move scale errors ``1 + e_left``, ``1 + e_right``) advance the estimate by
+      ``ds = r (d_r + d_l) / 2`` along the estimated heading, which the gyro's turn rate
+      (the base's angular velocity) turns by ``omega dt``. Spinning wheels therefore fool
+      it: the estimate moves while the robot does not; a sideways shove it does not see;
     * a localisation fix (``Robot.take_fix``), e.g. from a ceiling camera or a laser map
       match, taken when the robot is at rest: the true pose plus Gaussian errors; it
       replaces the odometry estimate;
@@ -49,6 +50,7 @@ from collections.abc import Callable, Sequence
 from typing import NamedTuple
 
 from navexplain.assets import asset_path
+from navexplain.planning.errors import NavexplainError
 
 __all__ = [
     "AXLE_HEIGHT",
@@ -111,8 +113,12 @@ _MANOEUVRE_TIMEOUT = 12.0
 _URDF = ("robot", "diffbot.urdf")
 
 
-class ControlError(RuntimeError):
-    """A controller did not converge within its time limit (a simulation fault, not input)."""
+class ControlError(NavexplainError, RuntimeError):
+    """A controller did not converge within its time limit.
+
+    With the shipped calibration this does not happen; disturbances scaled far up
+    (``--noise-scale``) can cause it, so the command line reports it in one line.
+    """
 
 
 class Interruption(enum.Enum):
@@ -310,13 +316,13 @@ class Robot:
         d_left = (left - self._wheel_angles[0]) * (1.0 + self.encoder_errors[0])
         d_right = (right - self._wheel_angles[1]) * (1.0 + self.encoder_errors[1])
         self._wheel_angles = (left, right)
+        linear, angular = self._p.getBaseVelocity(self.body, physicsClientId=self.client)
         distance = WHEEL_RADIUS * (d_right + d_left) / 2.0
-        turn = WHEEL_RADIUS * (d_right - d_left) / TRACK
+        turn = angular[2] * self.time_step  # the gyro
         x, y, yaw = self.estimate
         middle = yaw + turn / 2.0
         self.estimate = Pose(x + distance * math.cos(middle), y + distance * math.sin(middle),
                              wrap_angle(yaw + turn))
-        linear, angular = self._p.getBaseVelocity(self.body, physicsClientId=self.client)
         acceleration = math.hypot(linear[0] - self._velocity[0],
                                   linear[1] - self._velocity[1]) / self.time_step
         self._velocity = (linear[0], linear[1])
@@ -343,8 +349,10 @@ class Robot:
         self.tick()
         while self.speed > _STOPPED_SPEED or abs(self.turn_rate) > _STOPPED_TURN_RATE:
             if self.ticks >= deadline:
-                raise ControlError(f"the robot did not come to rest: still moving at "
-                                   f"{self.speed:.2f} m/s")
+                raise ControlError(f"the robot did not come to rest within "
+                                   f"{_MANOEUVRE_TIMEOUT:g} s (still moving at {self.speed:.3f}"
+                                   " m/s), so it cannot settle into a cell; the disturbances "
+                                   "are too strong (lower --noise-scale)")
             self.tick()
 
     def _orientation(self, yaw: float) -> list[float]:

@@ -12,9 +12,9 @@ Nothing here draws an outcome. A move (``carry_out``):
     3. after a jolt, a robot that is still in its starting cell resumes the move (it has
        not left; the move goes on). Otherwise it settles into the cell the fix says it is
        in: after a bump it first backs ``BACK_OFF`` metres away from the contact, then it
-       drives to that cell's centre (``settle``), with a fresh fix after every leg, until a
-       fix lies within ``SETTLED_RADIUS`` of the centre. A robot that has not settled after
-       ``MAX_LEGS`` legs raises ``SettleError``: it is never moved by hand.
+       drives to that cell's centre, with a fresh fix after every leg, until a fix lies
+       within ``SETTLED_RADIUS`` of the centre. A robot that has not settled within
+       ``SETTLE_TIME`` simulated seconds raises ``SettleError``: it is never moved by hand.
 
 The outcome (``classify``), from the cell the true pose ended in:
     * the neighbour a slip kind's move reaches (``intended``, ``left``, ``right``,
@@ -33,14 +33,15 @@ from typing import NamedTuple
 
 import numpy as np
 from navexplain.planning import Action, GridMDP, SlipKind
+from navexplain.planning.errors import NavexplainError
 from navexplain.sim.disturbances import MoveDisturbances
 from navexplain.sim.robot import POSITION_TOLERANCE, Interruption, Robot, wrap_angle
 from navexplain.sim.scene import CELL_SIZE, action_heading, cell_at, cell_center
 
 __all__ = [
     "BACK_OFF",
-    "MAX_LEGS",
     "SETTLED_RADIUS",
+    "SETTLE_TIME",
     "STOP_DURATION",
     "MoveReport",
     "SettleError",
@@ -53,8 +54,9 @@ __all__ = [
 SETTLED_RADIUS = 0.05
 #: How far the robot backs away from what its bumper touched, in metres.
 BACK_OFF = 0.1
-#: Legs (drives after a fix) a move may take before the robot counts as unable to settle.
-MAX_LEGS = 8
+#: Simulated seconds a move may take before the robot counts as unable to settle: longer
+#: than any traction loss of the shipped calibration at twice its size (9 s) plus the legs.
+SETTLE_TIME = 30.0
 #: How long the robot rests at the destination when it stops there, in simulated seconds.
 STOP_DURATION = 0.5
 #: Below this bearing error (radians) the robot drives off without turning first.
@@ -64,8 +66,12 @@ _RELATIVE_ANGLE = {SlipKind.INTENDED: 0.0, SlipKind.LEFT: math.pi / 2,
                    SlipKind.RIGHT: -math.pi / 2, SlipKind.BACK: math.pi}
 
 
-class SettleError(RuntimeError):
-    """The robot could not settle into any cell (a simulation fault, never a teleport)."""
+class SettleError(NavexplainError, RuntimeError):
+    """The robot could not settle into any cell (never resolved by a teleport).
+
+    Disturbances scaled far up (``--noise-scale``) can cause it; the command line reports
+    it in one line.
+    """
 
 
 class StepOutcome(NamedTuple):
@@ -106,7 +112,7 @@ def carry_out(robot: Robot, mdp: GridMDP, cell: int, action: Action,
     heading, radians, or None) and the number of legs driven.
 
     Raises:
-        SettleError: when the robot does not settle within ``MAX_LEGS`` legs.
+        SettleError: when the robot does not settle within ``SETTLE_TIME`` seconds.
         ControlError: when a controller does not converge (``navexplain.sim.robot``).
     """
     if action is Action.STOP:
@@ -124,7 +130,10 @@ def carry_out(robot: Robot, mdp: GridMDP, cell: int, action: Action,
         disturbances.arm(robot)
         reason = robot.drive_to(*target)
         moving_on = reason is not Interruption.ARRIVED  # the move itself is still under way
-        for legs in range(1, MAX_LEGS + 1):
+        deadline = robot.time + SETTLE_TIME
+        legs = 0
+        while robot.time < deadline:
+            legs += 1
             if reason is Interruption.CONTACT:
                 bearing = _touch_bearing(robot)
                 if contact_angle is None and bearing is not None:
@@ -149,7 +158,8 @@ def carry_out(robot: Robot, mdp: GridMDP, cell: int, action: Action,
             reason = _go_to(robot, *centre)
         pose = robot.pose()
         raise SettleError(
-            f"the robot could not settle into a cell within {MAX_LEGS} legs of its move "
+            f"the robot could not settle into a cell within {SETTLE_TIME:g} s ({legs} legs) of "
+            f"its move "
             f"{action.word} from cell {cell}: it is at ({pose.x:.2f}, {pose.y:.2f}) m; the "
             "disturbances are too strong for the controller (lower --noise-scale)")
     finally:

@@ -1,148 +1,146 @@
-"""Slip draws follow the transition model; the physics realise exactly the drawn outcome."""
+"""Outcomes decided by the physics: each disturbance alone, bumps with real contact, settling."""
 
 import math
 
 import numpy as np
+import pybullet as p
 import pytest
+from navexplain.explanation import Preference
 from navexplain.planning import (
     MOVES,
     Action,
-    CellKind,
     GridMDP,
+    Objective,
     SlipKind,
-    Transition,
-    TransitionModel,
+    bundled_map_names,
+    load_map,
+    solve,
 )
-from navexplain.sim.calibration import chi_square_statistic, chi_square_survival
-from navexplain.sim.execution import Simulation
-from navexplain.sim.robot import wrap_angle
+from navexplain.sim.disturbances import (
+    DisturbanceParameters,
+    MoveDisturbances,
+    Push,
+    TractionLoss,
+)
+from navexplain.sim.execution import Simulation, execute_plan
+from navexplain.sim.robot import ControlError
 from navexplain.sim.scene import action_heading, cell_center
-from navexplain.sim.slip import (
-    RealisationError,
-    StepOutcome,
-    draw_transition,
-    is_bump,
-    realise,
-    realised_slip,
-)
+from navexplain.sim.slip import SettleError, carry_out, classify
+from navexplain.sim.trials import ARENA, open_cells
 
-CENTRED_METRES, SQUARE_RADIANS = 0.02, math.radians(2.0)
-
-# One cell of every kind on the paper map (see assets/maps/paper.toml):
-#   . . . . D      0 corner: border north and west      12 landmark, obstacle north
-#   . . # . .      6 corridor, obstacle east            13 crowded, obstacle east
-#   # . L x #      18 crowded, all neighbours free      20 start: border south and west
-#   . # . x .      4 destination (stop)
-#   S . . . .
-CELLS = {"corner": 0, "next-to-obstacle": 6, "landmark": 12, "crowded": 13, "open": 18,
-         "start": 20}
+INCIDENTS = {"stay": 0, "left": 1, "right": 2, "back": 3}
+TRIALS = 24
 
 
-@pytest.fixture(scope="module")
-def simulation(paper_mdp):
-    with Simulation(paper_mdp) as simulation:
-        yield simulation
+def only(incident: int) -> DisturbanceParameters:
+    """The shipped magnitudes with one incident certain and the others impossible."""
+    return DisturbanceParameters().with_rates(*(1.0 if index == incident else 0.0
+                                                for index in range(4)))
 
 
-def centred_in(simulation, cell):
-    pose = simulation.robot.pose()
-    x, y = cell_center(simulation.mdp.grid_map, cell)
-    yaw_off_square = wrap_angle(pose.yaw - round(pose.yaw / (math.pi / 2)) * math.pi / 2)
-    return math.hypot(pose.x - x, pose.y - y) < CENTRED_METRES and (
-        abs(yaw_off_square) < SQUARE_RADIANS)
+@pytest.mark.parametrize("name", bundled_map_names())
+def test_without_noise_every_move_reaches_its_intended_cell(name):
+    plan = solve(GridMDP(load_map(name)), Objective.SHORTEST)
+    result = execute_plan(plan, Preference(), None, 0, gif=False, noise_scale=0.0)
+    assert result.reached_destination
+    assert all(step.outcome.slip is SlipKind.INTENDED and not step.outcome.bump
+               and step.outcome.causes == () for step in result.steps)
+    assert [step.outcome.cell for step in result.steps[:-1]] == [
+        step.intended_cell for step in result.steps[:-1]]
 
 
-@pytest.mark.parametrize("cell", CELLS.values(), ids=CELLS.keys())
-def test_every_outcome_of_every_action_is_realised_exactly_and_centred(simulation, cell):
-    mdp = simulation.mdp
-    for action in MOVES:
-        for transition in mdp.successors(cell, action):
-            simulation.robot.place(*cell_center(mdp.grid_map, cell), math.pi / 2)
-            realise(simulation.robot, mdp, cell, action, transition)
-            outcome = realised_slip(mdp, cell, action, simulation.cell(), transition.slip)
-            label = f"cell {cell} {action.word} {transition.slip.value}"
-            assert outcome == StepOutcome(transition.next_state, transition.slip,
-                                          is_bump(cell, transition)), label
-            assert centred_in(simulation, transition.next_state), label
+@pytest.mark.parametrize("outcome", INCIDENTS)
+def test_each_disturbance_alone_produces_its_outcome(outcome):
+    mdp = GridMDP(ARENA)
+    cells = open_cells(mdp)
+    rng = np.random.default_rng(11)
+    labels = []
+    with Simulation(mdp, parameters=only(INCIDENTS[outcome])) as simulation:
+        for trial in range(TRIALS):
+            cell = cells[trial % len(cells)]
+            simulation.reset(cell, action_heading(MOVES[trial % 4]))
+            step = simulation.step(trial, cell, MOVES[(trial // 4) % 4], rng)
+            labels.append(step.outcome.label)
+            assert step.outcome.cell == simulation.cell()  # read from the pose
+    assert labels.count(outcome) >= TRIALS - 2, labels
 
 
-def test_blocked_moves_bump_and_stay(simulation):
-    # The start (20) is in the south-west corner: west and south run into the border.
-    mdp = simulation.mdp
-    x, y = cell_center(mdp.grid_map, 20)
-    for action in (Action.WEST, Action.SOUTH):
-        transition = Transition(20, 0.8, SlipKind.INTENDED)
-        simulation.robot.place(x, y, 0.0)
-        reach: list[float] = []
-
-        def measure(robot, reach=reach):
-            reach.append(math.hypot(robot.pose().x - x, robot.pose().y - y))
-
-        simulation.robot.on_tick = measure
-        try:
-            realise(simulation.robot, mdp, 20, action, transition)
-        finally:
-            simulation.robot.on_tick = None
-        assert 0.3 < max(reach) < 0.5  # drove toward the border, stopped short, came back
-        assert realised_slip(mdp, 20, action, simulation.cell(), SlipKind.INTENDED) == (
-            StepOutcome(20, SlipKind.INTENDED, True))
-        assert centred_in(simulation, 20)
-        pose = simulation.robot.pose()
-        assert abs(wrap_angle(pose.yaw - action_heading(action))) < SQUARE_RADIANS
+def test_no_disturbance_means_the_intended_cell_from_open_cells():
+    mdp = GridMDP(ARENA)
+    rng = np.random.default_rng(3)
+    with Simulation(mdp, parameters=DisturbanceParameters().with_rates(0, 0, 0, 0)) as sim:
+        for trial, cell in enumerate(open_cells(mdp)):
+            sim.reset(cell)
+            step = sim.step(trial, cell, MOVES[trial % 4], rng)
+            assert step.outcome.label == "intended"
 
 
-def test_stop_at_the_destination_rests_in_place(simulation, paper_mdp):
-    simulation.robot.place(*cell_center(paper_mdp.grid_map, 4), 0.0)
-    transition = paper_mdp.successors(4, Action.STOP)[0]
-    realise(simulation.robot, paper_mdp, 4, Action.STOP, transition)
-    assert realised_slip(paper_mdp, 4, Action.STOP, simulation.cell(), transition.slip) == (
-        StepOutcome(4, SlipKind.INTENDED, False))
+def test_a_move_into_an_obstacle_touches_it_and_the_robot_recovers(paper_mdp):
+    # obstacle 16 lies west of 17 on the paper map
+    touched = set()
+    with Simulation(paper_mdp, cell=17, noise_scale=0.0) as simulation:
+        robot = simulation.robot
+
+        def watch(robot):
+            touched.update(point[2] for point in p.getContactPoints(
+                bodyA=robot.body, linkIndexA=-1, physicsClientId=robot.client))
+
+        robot.on_tick = watch
+        step = simulation.step(0, 17, Action.WEST, np.random.default_rng(0))
+        assert touched == {simulation.scene.obstacles[16]}
+        assert (step.outcome.cell, step.outcome.slip, step.outcome.bump,
+                step.outcome.contact) == (17, SlipKind.INTENDED, True, True)
+        x, y = cell_center(paper_mdp.grid_map, 17)
+        assert math.hypot(step.pose.x - x, step.pose.y - y) < 0.08  # settled on its centre
+        assert robot.bumper_contact() is None
 
 
-def test_an_unreachable_outcome_cell_is_reported(paper_mdp):
-    with pytest.raises(RealisationError, match=r"from cell 18 \(north\) to cell 0, which no "
-                       r"slip of that step reaches; expected one of \[13, 17, 18, 19, 23\]"):
-        realised_slip(paper_mdp, 18, Action.NORTH, 0, SlipKind.INTENDED)
-    with pytest.raises(RealisationError, match="to off the map"):
-        realised_slip(paper_mdp, 18, Action.NORTH, None, SlipKind.INTENDED)
+def test_a_shove_into_the_wall_is_a_sideways_bump(paper_mdp):
+    # cell 0 is the north-west corner: a shove to the left of a robot moving east hits the
+    # northern wall
+    touched = set()
+    with Simulation(paper_mdp, cell=0, parameters=only(INCIDENTS["left"])) as simulation:
+        simulation.robot.on_tick = lambda robot: touched.update(
+            point[2] for point in p.getContactPoints(bodyA=robot.body, linkIndexA=-1,
+                                                     physicsClientId=robot.client))
+        step = simulation.step(0, 0, Action.SOUTH, np.random.default_rng(5))
+    # moving south, the robot's left is east: the shove takes it into cell 1
+    assert step.outcome.slip is SlipKind.LEFT and step.outcome.cell == 1
+    with Simulation(paper_mdp, cell=0, parameters=only(INCIDENTS["left"])) as simulation:
+        simulation.robot.on_tick = lambda robot: touched.update(
+            point[2] for point in p.getContactPoints(bodyA=robot.body, linkIndexA=-1,
+                                                     physicsClientId=robot.client))
+        step = simulation.step(0, 0, Action.EAST, np.random.default_rng(5))
+    assert touched & set(simulation.scene.walls)
+    assert (step.outcome.cell, step.outcome.slip, step.outcome.bump, step.outcome.contact) == (
+        0, SlipKind.LEFT, True, True)
 
 
-def test_a_pose_outcome_that_differs_from_the_attempt_is_told_truthfully(paper_mdp):
-    # Attempted a move north from 18 but ended back in 18: that is a stay, not "intended".
-    assert realised_slip(paper_mdp, 18, Action.NORTH, 18, SlipKind.INTENDED) == (
-        StepOutcome(18, SlipKind.STAY, False))
+def test_strong_shoves_carry_the_robot_to_cells_the_mdp_cannot_name():
+    mdp = GridMDP(ARENA)
+    rng = np.random.default_rng(8)
+    labels = []
+    with Simulation(mdp, parameters=only(INCIDENTS["left"]), noise_scale=1.6) as simulation:
+        for trial in range(8):
+            simulation.reset(21, 0.0)  # row 3, col 3: two free cells on every side
+            labels.append(simulation.step(trial, 21, Action.EAST, rng).outcome.label)
+    assert "other" in labels
 
 
-@pytest.mark.parametrize("model", [TransitionModel(), TransitionModel(0.55, 3, 1, 2, 0)],
-                         ids=["default", "skewed"])
-def test_draws_follow_the_transition_model(paper_mdp, model):
-    mdp = GridMDP(paper_mdp.grid_map, model)
-    rng = np.random.default_rng(12345)
-    draws = 20000
-    counts = dict.fromkeys(SlipKind, 0)
-    for _ in range(draws):
-        counts[draw_transition(mdp, 18, Action.NORTH, rng).slip] += 1
-    probabilities = model.outcome_probabilities()
-    kinds = [slip for slip in SlipKind if probabilities[slip] > 0]
-    assert counts[SlipKind.BACK] == 0 or SlipKind.BACK in kinds
-    statistic = chi_square_statistic([counts[k] for k in kinds],
-                                     [draws * probabilities[k] for k in kinds])
-    assert chi_square_survival(statistic, len(kinds) - 1) > 0.001
+def test_classify_names_each_neighbour_and_calls_the_rest_other(paper_mdp):
+    # from 18 (row 3, col 3) moving north: 13 ahead, 17 left, 19 right, 23 behind
+    assert [classify(paper_mdp, 18, Action.NORTH, cell, None).label
+            for cell in (13, 17, 19, 23, 18, 12, 24)] == [
+        "intended", "left", "right", "back", "stay", "other", "other"]
+    bumped = classify(paper_mdp, 17, Action.WEST, 17, 0.05)
+    assert (bumped.slip, bumped.bump) == (SlipKind.INTENDED, True)
 
 
-def test_a_draw_consumes_one_number_and_repeats_with_the_seed(paper_mdp):
-    first = [draw_transition(paper_mdp, 13, Action.NORTH, np.random.default_rng(3))
-             for _ in range(3)]
-    assert first[0] == first[1] == first[2]
-    rng, reference = np.random.default_rng(9), np.random.default_rng(9)
-    draw_transition(paper_mdp, 13, Action.NORTH, rng)
-    reference.random()
-    assert rng.random() == reference.random()
-
-
-def test_blocked_slips_are_bumps_not_stays(paper_mdp):
-    by_slip = {t.slip: t for t in paper_mdp.successors(13, Action.NORTH)}
-    assert paper_mdp.grid_map.kind(14) is CellKind.OBSTACLE
-    assert is_bump(13, by_slip[SlipKind.RIGHT])  # east of 13 is obstacle 14
-    assert not is_bump(13, by_slip[SlipKind.STAY])
-    assert not is_bump(13, by_slip[SlipKind.INTENDED])
+def test_a_robot_that_cannot_settle_is_an_error(paper_mdp):
+    # a shove on a floor without any friction: the wheels cannot take the robot anywhere
+    endless_ice = MoveDisturbances(TractionLoss(0.0, 1e9, 0.0),
+                                   (Push(0.0, 0.1, 20.0, math.pi / 2, "push_left"),))
+    with Simulation(paper_mdp, cell=18) as simulation, pytest.raises(
+            (SettleError, ControlError), match="settle"):
+        carry_out(simulation.robot, paper_mdp, 18, Action.NORTH, endless_ice,
+                  np.random.default_rng(0))
