@@ -55,7 +55,7 @@ def test_urdf_is_a_kobuki_sized_base(client, robot):
     assert wheel_shape[0][3][0] == pytest.approx(WHEEL_RADIUS) == pytest.approx(0.035)
     low, high = p.getAABB(robot.body, -1, physicsClientId=client)  # the bumper's box
     assert (high[0] - low[0]) / 2 == pytest.approx(BODY_RADIUS, abs=0.01)
-    assert BODY_RADIUS == pytest.approx(0.175)
+    assert pytest.approx(0.175) == BODY_RADIUS
     masses = [p.getDynamicsInfo(robot.body, link, physicsClientId=client)[0]
               for link in range(-1, 4)]
     assert sum(masses) == pytest.approx(MASS) == pytest.approx(2.4)
