@@ -16,7 +16,7 @@ import numpy as np
 from navexplain.sim.scene import CELL_SIZE, OBSTACLE_HEIGHT, WALL_HEIGHT, WALL_THICKNESS, Scene
 
 __all__ = ["FIELD_OF_VIEW_DEGREES", "MAX_VIEW_ASPECT", "MIN_VIEW_ASPECT", "TILT_DEGREES",
-           "Camera", "cell_pixels", "frame_camera"]
+           "Camera", "cell_pixels", "frame_camera", "neighbourhood_camera"]
 
 #: Camera tilt off vertical and its vertical field of view, in degrees.
 TILT_DEGREES = 16.0
@@ -94,22 +94,40 @@ def frame_camera(scene: Scene, width: int, tilt_degrees: float = TILT_DEGREES,
     ``[MIN_VIEW_ASPECT, MAX_VIEW_ASPECT]`` times ``width``), and an off-centre scale of the
     projection fits the box to the image with a 3 % margin.
     """
-    map_width, map_height = scene.size
-    reach = WALL_THICKNESS
-    target = np.array([map_width / 2, map_height / 2, 0.0])
-    radius = 0.5 * math.hypot(map_width + 2 * reach, map_height + 2 * reach)
+    return _frame_box(_map_box(scene), width, (MIN_VIEW_ASPECT, MAX_VIEW_ASPECT),
+                      tilt_degrees, fov_degrees)
+
+
+def neighbourhood_camera(x: float, y: float, half_size: float, width: int,
+                         tilt_degrees: float = TILT_DEGREES,
+                         fov_degrees: float = FIELD_OF_VIEW_DEGREES) -> Camera:
+    """A square camera framing the floor within ``half_size`` metres of ``(x, y)``.
+
+    The same tilt as the map view, so an inset made with it looks like a zoom of the map.
+    """
+    box = np.array([[x + dx, y + dy, z] for dx in (-half_size, half_size)
+                    for dy in (-half_size, half_size) for z in (0.0, 0.1)])
+    return _frame_box(box, width, (1.0, 1.0), tilt_degrees, fov_degrees)
+
+
+def _frame_box(corners: np.ndarray, width: int, aspects: tuple[float, float],
+               tilt_degrees: float, fov_degrees: float) -> Camera:
+    """A camera south of a box, tilted off vertical, fitting the box's corners to the image."""
+    low_xy, high_xy = corners[:, :2].min(axis=0), corners[:, :2].max(axis=0)
+    target = np.array([*(low_xy + high_xy) / 2, 0.0])
+    radius = 0.5 * math.hypot(*(high_xy - low_xy))
     distance = 1.15 * radius / math.tan(math.radians(fov_degrees) / 2)
     tilt = math.radians(tilt_degrees)
     eye = target + distance * np.array([0.0, -math.sin(tilt), math.cos(tilt)])
     view = _look_at(eye, target, np.array([0.0, math.cos(tilt), math.sin(tilt)]))
     near, far = max(0.1, distance - 2 * radius), distance + 2 * radius
     projection = _perspective(fov_degrees, near, far)
-    corners = _map_box(scene)
-    clip = np.concatenate([corners, np.ones((8, 1))], axis=1) @ (projection @ view).T
+    clip = np.concatenate([corners, np.ones((len(corners), 1))], axis=1) @ (
+        projection @ view).T
     ndc = clip[:, :2] / clip[:, 3:4]
     low, high = ndc.min(axis=0), ndc.max(axis=0)
     extent = (high - low) * 1.06
-    aspect = min(max(extent[1] / extent[0], MIN_VIEW_ASPECT), MAX_VIEW_ASPECT)
+    aspect = min(max(extent[1] / extent[0], aspects[0]), aspects[1])
     height = 2 * round(width * aspect / 2)
     # Uniform pixels: widen whichever extent is short of the image's aspect.
     extent = np.maximum(extent, [extent[1] * width / height, extent[0] * height / width])

@@ -36,7 +36,7 @@ from navexplain.planning import Action, GridMDP, Plan, SlipKind, nominal_route
 from navexplain.sim.disturbances import DisturbanceParameters, MoveDisturbances, load_parameters
 from navexplain.sim.gif import DEFAULT_FPS, write_gif
 from navexplain.sim.output import atomic_write_json, atomic_write_text
-from navexplain.sim.robot import TIME_STEP, Pose, Robot, import_pybullet
+from navexplain.sim.robot import TIME_STEP, Pose, Robot, import_pybullet, yaw_of
 from navexplain.sim.scene import Scene, build_scene, cell_center
 from navexplain.sim.slip import StepOutcome, carry_out, classify
 
@@ -358,10 +358,17 @@ def trace_document(plan: Plan, seed: int, steps: Sequence[TraceStep],
     }
 
 
+#: Simulated seconds a disturbance's mark stays in the GIF after it acted: a 0.1 s push
+#: falls between two frames 0.2 s apart otherwise.
+_MARK_HOLD = 0.4
+
+
 class _FrameRecorder:
     """Records the robot's pose every ``interval`` simulated seconds, tagged with the step.
 
-    Each sample also keeps what disturbs the robot then, for the GIF's marks.
+    Each sample also keeps what disturbed the robot within the last ``_MARK_HOLD`` seconds
+    (the disturbances acting, a push's direction, a bumper contact), for the GIF's marks;
+    the recorder watches every tick for them.
     """
 
     def __init__(self, simulation: Simulation, interval: float):
@@ -369,18 +376,30 @@ class _FrameRecorder:
         self.every = max(1, round(interval / simulation.robot.time_step))
         self.step = 0
         self.samples: list[FrameSample] = []
+        self._seen: dict[str, float] = {}
+        self._push_direction: float | None = None
         self.record(simulation.robot)
 
     def record(self, robot: Robot) -> None:
-        """Keep the current base pose (the ``on_tick`` hook; only every ``every`` ticks)."""
-        if robot.ticks % self.every == 0:
-            position, orientation = robot.base_state()
-            disturbances = self.simulation.disturbances
-            active = disturbances.active if disturbances else ()
-            direction = disturbances.push_direction if disturbances else None
-            self.samples.append(FrameSample(robot.time, self.step, position, orientation,
-                                            active, direction,
-                                            robot.bumper_contact() is not None))
+        """Watch for marks every tick; keep a sample every ``every`` ticks (``on_tick``)."""
+        disturbances = self.simulation.disturbances
+        if disturbances is not None:
+            for name in disturbances.active:
+                self._seen[name] = robot.time
+            if disturbances.push_direction is not None:
+                self._push_direction = disturbances.push_direction
+        if robot.ticks % self.every:
+            return
+        if robot.bumper_contact() is not None:
+            self._seen["contact"] = robot.time
+        recent = sorted(name for name, time in self._seen.items()
+                        if robot.time - time <= _MARK_HOLD)
+        pushed = any(name.startswith("push") for name in recent)
+        position, orientation = robot.base_state()
+        self.samples.append(FrameSample(
+            robot.time, self.step, position, orientation,
+            tuple(name for name in recent if name != "contact"),
+            self._push_direction if pushed else None, "contact" in recent))
 
     def begin_step(self, index: int) -> None:
         """Frames from now on belong to step ``index``."""
@@ -473,6 +492,7 @@ def _captioned_frames(simulation: Simulation, plan: Plan, samples: Sequence[Fram
     narration of step ``k - 1``, which has happened (blank before the first step ends, and
     where the preference selects no sentence); after the run, the last step's.
     """
+    from navexplain.sim.marks import RobotMarks
     from navexplain.sim.render import Renderer
 
     route = [step.cell for step in nominal_route(plan.mdp, plan.policy)]
@@ -487,6 +507,9 @@ def _captioned_frames(simulation: Simulation, plan: Plan, samples: Sequence[Fram
         caption = (narration[step - 1] or "") if step > 0 else ""
         label = (f"step {step + 1} of {total_steps}" if step < total_steps
                  else f"done: {total_steps} steps")
-        yield renderer.capture(sample.position[:2], trail, caption, label)
+        x, y, _ = sample.position
+        marks = RobotMarks(x, y, yaw_of(sample.orientation), sample.active, sample.push_direction,
+                           sample.contact)
+        yield renderer.capture(sample.position[:2], trail, caption, label, marks)
         if progress is not None:
             progress(number, len(samples), "rendering frames")

@@ -34,7 +34,8 @@ from collections.abc import Sequence
 
 import numpy as np
 from navexplain.planning import CellKind
-from navexplain.sim.camera import cell_pixels, frame_camera
+from navexplain.sim.camera import Camera, cell_pixels, frame_camera, neighbourhood_camera
+from navexplain.sim.marks import RobotMarks, draw_marks
 from navexplain.sim.scene import COLOURS, OBSTACLE_HEIGHT, Scene, add_floor_mesh, star_outline
 from PIL import Image, ImageDraw, ImageFont
 
@@ -61,6 +62,9 @@ _MIN_LABELLED_CELL, _MIN_LETTERED_CELL, _MIN_ARROW_CELL = 26, 40, 20
 #: close to 1, so the tile colours show as given), walls facing the camera a little less.
 _LIGHT = {"lightDirection": [0.25, -0.5, 1.0], "lightAmbientCoeff": 0.62,
           "lightDiffuseCoeff": 0.42, "lightSpecularCoeff": 0.0}
+#: Maps with more cells than this on a side get an inset framing the robot's neighbourhood,
+#: ``INSET_HALF_SIZE`` metres around it, ``INSET_FRACTION`` of the view's width.
+INSET_ABOVE, INSET_HALF_SIZE, INSET_FRACTION = 8, 1.2, 0.36
 #: Trail points closer than this to the robot's centre are hidden under the robot.
 _TRAIL_HIDDEN_RADIUS = 0.2
 
@@ -221,14 +225,19 @@ class Renderer:
         self.route_bodies = ()
 
     # -- per frame ------------------------------------------------------------------------
-    def render_view(self, segmentation: bool = False) -> tuple[np.ndarray, np.ndarray | None]:
+    def render_view(self, segmentation: bool = False, camera: Camera | None = None,
+                    ) -> tuple[np.ndarray, np.ndarray | None]:
         """The map view alone, straight from ``getCameraImage`` (the cost floor of a frame).
+
+        Args:
+            segmentation: also return the body id seen at each pixel.
+            camera: another camera than the map view's (the inset's).
 
         Returns:
             ``(rgba (h, w, 4) uint8, segmentation (h, w) int32 body ids or None)``; the
             segmentation is -1 where no body is seen.
         """
-        p, camera = self._pybullet, self.camera
+        p, camera = self._pybullet, camera or self.camera
         flags = 0 if segmentation else p.ER_NO_SEGMENTATION_MASK
         _, _, rgba, _, mask = p.getCameraImage(
             camera.width, camera.height, camera.view_matrix, camera.projection_matrix,
@@ -248,7 +257,7 @@ class Renderer:
                                 np.ascontiguousarray(rgba), "raw", "RGBA", 0, 1)
 
     def capture(self, robot_xy: Sequence[float], trail: Sequence[Sequence[float]],
-                caption: str, step_label: str) -> np.ndarray:
+                caption: str, step_label: str, marks: RobotMarks | None = None) -> np.ndarray:
         """One frame: the scene as it is now, the trail, the caption and the step label.
 
         Args:
@@ -256,6 +265,9 @@ class Renderer:
             trail: the robot's ``(x, y)`` positions so far (any length, oldest first).
             caption: the narration sentence of the current step.
             step_label: the header's right-hand text, e.g. ``"step 3 of 9"``.
+            marks: the robot's pose and disturbances, drawn over the trail
+                (``navexplain.sim.marks``); on a map larger than ``INSET_ABOVE`` cells a
+                side, also in an inset that frames the robot's neighbourhood.
 
         Returns:
             ``(height, width, 3)`` uint8 RGB, read-only (copy it to draw on it).
@@ -264,14 +276,35 @@ class Renderer:
         view = self._render_image().convert("RGB")
         for piece, position in self._overlay:
             view.paste(piece, position, piece)
-        self._draw_trail(view, robot_xy, trail)
+        self._draw_trail(view, self.camera, robot_xy, trail)
+        if marks is not None:
+            draw_marks(view, self.camera, marks)
+            if max(self.scene.grid_map.num_rows, self.scene.grid_map.num_cols) > INSET_ABOVE:
+                self._draw_inset(view, robot_xy, trail, marks)
         frame.paste(self._header(step_label), (0, 0))
         frame.paste(view, (0, self.view_top))
         frame.paste(self._legend, (0, self.legend_top))
         frame.paste(self._caption(caption), (0, self.caption_top))
         return np.asarray(frame)
 
-    def _draw_trail(self, view: Image.Image, robot_xy: Sequence[float],
+    def _draw_inset(self, view: Image.Image, robot_xy: Sequence[float],
+                    trail: Sequence[Sequence[float]], marks: RobotMarks) -> None:
+        """A zoomed view of the robot's neighbourhood in the view's top-right corner.
+
+        ``INSET_HALF_SIZE`` metres around the robot on ``INSET_FRACTION`` of the view's
+        width: the robot's 0.35 m come out at least ``MIN_ROBOT_PIXELS`` across.
+        """
+        size = max(96, round(view.width * INSET_FRACTION))
+        camera = neighbourhood_camera(robot_xy[0], robot_xy[1], INSET_HALF_SIZE, size)
+        inset = Image.fromarray(self.render_view(camera=camera)[0][:, :, :3])
+        self._draw_trail(inset, camera, robot_xy, trail)
+        draw_marks(inset, camera, marks)
+        border = max(2, round(size / 60))
+        framed = Image.new("RGB", (size + 2 * border, camera.height + 2 * border), INK)
+        framed.paste(inset, (border, border))
+        view.paste(framed, (view.width - framed.width - border, border))
+
+    def _draw_trail(self, view: Image.Image, camera: Camera, robot_xy: Sequence[float],
                     trail: Sequence[Sequence[float]]) -> None:
         """The trail as a polyline in image space, stopping at the robot's edge."""
         points = np.asarray(trail, dtype=float).reshape(-1, 2)
@@ -285,7 +318,7 @@ class Renderer:
         if len(points) < 2:
             return
         floor = np.concatenate([points, np.full((len(points), 1), _ROUTE_Z)], axis=1)
-        pixels = self.camera.project(floor)
+        pixels = camera.project(floor)
         ImageDraw.Draw(view).line([tuple(point) for point in pixels], fill=TRAIL,
                                   width=self._trail_width, joint="curve")
 

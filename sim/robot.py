@@ -69,6 +69,7 @@ __all__ = [
     "Robot",
     "import_pybullet",
     "wrap_angle",
+    "yaw_of",
 ]
 
 #: Geometry and mass of ``assets/robot/diffbot.urdf`` (a Kobuki base), in metres and kg.
@@ -157,7 +158,7 @@ def wrap_angle(angle: float) -> float:
     return (angle + math.pi) % (2.0 * math.pi) - math.pi
 
 
-def _yaw_of(quaternion: Sequence[float]) -> float:
+def yaw_of(quaternion: Sequence[float]) -> float:
     """The yaw (rotation about z) of a quaternion ``(x, y, z, w)``."""
     x, y, z, w = quaternion
     return math.atan2(2.0 * (w * z + x * y), 1.0 - 2.0 * (y * y + z * z))
@@ -235,7 +236,7 @@ class Robot:
         """The base's true pose, read from the simulation (not for the controllers)."""
         position, orientation = self._p.getBasePositionAndOrientation(
             self.body, physicsClientId=self.client)
-        return Pose(position[0], position[1], _yaw_of(orientation))
+        return Pose(position[0], position[1], yaw_of(orientation))
 
     def base_state(self) -> tuple[tuple[float, float, float], tuple[float, float, float, float]]:
         """The base's position and orientation quaternion, as PyBullet reports them."""

@@ -13,8 +13,10 @@ Nothing here draws an outcome. A move (``carry_out``):
        not left; the move goes on). Otherwise it settles into the cell the fix says it is
        in: after a bump it first backs ``BACK_OFF`` metres away from the contact, then it
        drives to that cell's centre, with a fresh fix after every leg, until a fix lies
-       within ``SETTLED_RADIUS`` of the centre. A robot that has not settled within
-       ``SETTLE_TIME`` simulated seconds raises ``SettleError``: it is never moved by hand.
+       within ``SETTLED_RADIUS`` of the centre (or within three standard deviations of the
+       fix's error, when the fix is worse: the robot cannot know its place any better). A
+       robot that has not settled within ``SETTLE_TIME`` simulated seconds raises
+       ``SettleError``: it is never moved by hand.
 
 The outcome (``classify``), from the cell the true pose ended in:
     * the neighbour a slip kind's move reaches (``intended``, ``left``, ``right``,
@@ -130,6 +132,7 @@ def carry_out(robot: Robot, mdp: GridMDP, cell: int, action: Action,
         disturbances.arm(robot)
         reason = robot.drive_to(*target)
         moving_on = reason is not Interruption.ARRIVED  # the move itself is still under way
+        settled = max(SETTLED_RADIUS, 3.0 * disturbances.fix_position)
         deadline = robot.time + SETTLE_TIME
         legs = 0
         while robot.time < deadline:
@@ -153,7 +156,7 @@ def carry_out(robot: Robot, mdp: GridMDP, cell: int, action: Action,
             moving_on = False
             centre = cell_center(grid_map, here)
             if math.hypot(robot.estimate.x - centre[0],
-                          robot.estimate.y - centre[1]) < SETTLED_RADIUS:
+                          robot.estimate.y - centre[1]) < settled:
                 return MoveReport(contact_angle, legs)
             reason = _go_to(robot, *centre)
         pose = robot.pose()
