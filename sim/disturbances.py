@@ -55,6 +55,7 @@ __all__ = [
     "Push",
     "TractionLoss",
     "load_parameters",
+    "read_toml",
     "save_parameters",
 ]
 
@@ -260,6 +261,20 @@ class MoveDisturbances:
 
 
 # -- the calibration file -------------------------------------------------------------------
+def read_toml(source: Path, error: type[NavexplainError], what: str, writer: str) -> dict:
+    """The TOML document in ``source``; a missing or unreadable file raises ``error``.
+
+    The messages name ``what`` the file is and, for a missing one, the command that
+    writes one (``writer``).
+    """
+    try:
+        return tomllib.loads(source.read_text(encoding="utf-8"))
+    except FileNotFoundError:
+        raise error(f"no {what} '{source}'; write one with {writer}") from None
+    except (OSError, UnicodeDecodeError, tomllib.TOMLDecodeError) as problem:
+        raise error(f"cannot read {what} '{source}': {problem}") from None
+
+
 def load_parameters(path: str | Path | None = None) -> DisturbanceParameters:
     """Read a calibration file (default: the shipped one for the 0.8 / 0.05 model).
 
@@ -268,13 +283,8 @@ def load_parameters(path: str | Path | None = None) -> DisturbanceParameters:
             missing or of the wrong type.
     """
     source = Path(asset_path(*DEFAULT_CALIBRATION)) if path is None else Path(path)
-    try:
-        document = tomllib.loads(source.read_text(encoding="utf-8"))
-    except FileNotFoundError:
-        raise CalibrationFileError(f"no calibration file '{source}'; write one with "
-                                   "'navexplain calibrate --fit --params FILE'") from None
-    except (OSError, UnicodeDecodeError, tomllib.TOMLDecodeError) as error:
-        raise CalibrationFileError(f"cannot read calibration file '{source}': {error}") from None
+    document = read_toml(source, CalibrationFileError, "calibration file",
+                         "'navexplain calibrate --fit --params FILE'")
     sections = {"traction_loss": TractionLossParameters, "push": PushParameters,
                 "estimate": EstimateParameters}
     values = {}

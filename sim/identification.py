@@ -23,7 +23,6 @@ The optional ``[identification]`` table records how the numbers were measured.
 
 from __future__ import annotations
 
-import tomllib
 from collections.abc import Callable, Mapping
 from dataclasses import dataclass
 from pathlib import Path
@@ -31,7 +30,7 @@ from pathlib import Path
 from navexplain.planning import GridMap, TransitionModel
 from navexplain.planning.errors import NavexplainError
 from navexplain.sim.calibration import wilson_interval
-from navexplain.sim.disturbances import DisturbanceParameters
+from navexplain.sim.disturbances import DisturbanceParameters, read_toml
 from navexplain.sim.output import atomic_write_text
 from navexplain.sim.robot import TIME_STEP
 from navexplain.sim.trials import (
@@ -174,13 +173,8 @@ def load_model(path: str | Path) -> TransitionModel:
         ModelFileError: naming the file and what is wrong with it.
     """
     source = Path(path)
-    try:
-        document = tomllib.loads(source.read_text(encoding="utf-8"))
-    except FileNotFoundError:
-        raise ModelFileError(f"--model: no model file '{source}'; write one with "
-                             "'navexplain identify --out FILE'") from None
-    except (OSError, UnicodeDecodeError, tomllib.TOMLDecodeError) as error:
-        raise ModelFileError(f"--model: cannot read '{source}': {error}") from None
+    document = read_toml(source, ModelFileError, "model file",
+                         "'navexplain identify --out FILE'")
     table = document.get("transition_model")
     if not isinstance(table, dict):
         raise ModelFileError(f"--model: '{source}' has no [transition_model] table")

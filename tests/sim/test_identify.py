@@ -77,4 +77,4 @@ def test_a_bad_model_file_is_one_line_and_exit_2(tmp_path):
     for command in (["plan", "paper"], ["explain", "paper"], ["execute", "paper", "--no-gif"]):
         completed = _navexplain(*command, "--model", str(tmp_path / "bad.toml"))
         assert completed.returncode == 2, command
-        assert completed.stderr.count("\n") == 1 and "--model: cannot read" in completed.stderr
+        assert completed.stderr.count("\n") == 1 and "cannot read model file" in completed.stderr
