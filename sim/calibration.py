@@ -244,11 +244,21 @@ class GroupTest:
         return self.p_value >= SIGNIFICANCE and self.other_share <= OTHER_LIMIT
 
     def to_dict(self) -> dict:
-        """``trials``, ``observed``, ``expected``, ``interval_95``, ``chi2``, ``p_value``..."""
+        """The JSON: ``trials``, ``observed``, ``expected``, ``chi2``, ``p_value``, ...
+
+        ``observed`` and ``expected`` hold ``counts`` and ``probabilities`` keyed by outcome;
+        ``interval_95`` the 95 % interval of each count.
+        """
+        share = 1 / self.trials if self.trials else 0.0
         return {
             "trials": self.trials,
-            "observed": dict(self.observed),
-            "expected": {label: round(value, 6) for label, value in self.expected.items()},
+            "observed": {"counts": dict(self.observed),
+                         "probabilities": {label: round(count * share, 6)
+                                           for label, count in self.observed.items()}},
+            "expected": {"counts": {label: round(value, 6)
+                                    for label, value in self.expected.items()},
+                         "probabilities": {label: round(p, 6)
+                                           for label, p in self.probabilities.items()}},
             "interval_95": {label: [round(low, 3), round(high, 3)]
                             for label, (low, high) in self.intervals.items()},
             "chi2": None if math.isinf(self.chi2) else round(self.chi2, 6),

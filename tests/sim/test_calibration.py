@@ -189,8 +189,11 @@ def test_calibrate_command_json():
     for key in ("trials", "observed", "expected", "chi2", "p_value", "noise_scale",
                 "contacts", "groups", "interval_95"):
         assert key in document
-    assert set(document["observed"]) == {"intended", "stay", "left", "right", "back", "other"}
-    assert document["trials"] == sum(document["observed"].values()) == 100
+    outcomes = {"intended", "stay", "left", "right", "back", "other"}
+    assert set(document["observed"]) == set(document["expected"]) == {"counts", "probabilities"}
+    assert set(document["observed"]["counts"]) == set(document["expected"]["counts"]) == outcomes
+    assert document["trials"] == sum(document["observed"]["counts"].values()) == 100
+    assert sum(document["expected"]["probabilities"].values()) == pytest.approx(1.0)
     assert set(document["groups"]) == {"open", "edge"}
     assert document["contacts"] == document["groups"]["edge"]["contacts"]
     assert completed.returncode == (0 if document["good_fit"] else 1)
