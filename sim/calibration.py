@@ -80,6 +80,8 @@ OTHER_LIMIT = 0.01
 Z_95 = 1.959963984540054
 #: Trials of a fit: 500 per forced incident.
 FIT_TRIALS = 2500
+#: The largest miss of a fitted outcome probability the fit's solve may leave.
+_FIT_TOLERANCE = 0.005
 #: The incidents, in the order of ``DisturbanceParameters.rates``, and the outcome each aims at.
 _INCIDENT_OUTCOMES = ("stay", "left", "right", "back")
 
@@ -362,7 +364,8 @@ def fit(transition_model: TransitionModel, seed: int, base: DisturbanceParameter
             incidents: it is reachable when the solved rates add up to at most 1.
         seed: the fit draws from ``SeedSequence((seed, 1))``.
         base: the parameters whose magnitudes are kept (their rates are replaced).
-        trials: trials to measure the conversion matrix (at least 5, one per incident).
+        trials: trials to measure the conversion matrix (at least 5, one per incident;
+            ``--fit-trials``).
         grid_map: where to run (default: the trials' arena).
         time_step: the physics tick.
         progress: ``progress(done, trials)`` now and then.
@@ -371,10 +374,7 @@ def fit(transition_model: TransitionModel, seed: int, base: DisturbanceParameter
         TrialError: for a bad count or seed, or a map without start cells.
         CalibrationError: when no non-negative rates reach the model.
     """
-    check_trials(trials, seed)
-    if trials < 5:
-        raise TrialError(f"--trials must be at least 5 for a fit (one per incident), got "
-                         f"{trials}")
+    check_trials(trials, seed, "--fit-trials", least=5)  # one per incident at least
     none = base.with_rates(0.0, 0.0, 0.0, 0.0)
     variants = [none] + [base.with_rates(*(1.0 if index == incident else 0.0
                                            for index in range(4))) for incident in range(4)]
@@ -390,12 +390,17 @@ def fit(transition_model: TransitionModel, seed: int, base: DisturbanceParameter
     effect = (matrix[1:, columns] - matrix[0, columns]).T  # rows: outcomes, cols: incidents
     wanted = np.array([targets[label] for label in _INCIDENT_OUTCOMES]) - matrix[0, columns]
     rates = _non_negative_solve(effect, wanted)
-    if rates.sum() > 1.0 + 1e-9:
+    missed = np.abs(effect @ rates - wanted)
+    if rates.sum() > 1.0 + 1e-9 or missed.max() > _FIT_TOLERANCE:
+        worst = _INCIDENT_OUTCOMES[int(np.argmax(missed))]
         raise TrialError(
             f"no disturbance rates reach success probability "
-            f"{transition_model.success_probability}: the incidents would need a total rate "
-            f"of {rates.sum():.2f} per move (at most 1); choose a success probability of at "
-            "least 0.5, or stronger disturbances in the calibration file")
+            f"{transition_model.success_probability} with that split: "
+            + (f"the incidents would need a total rate of {rates.sum():.2f} per move (at "
+               "most 1)" if rates.sum() > 1.0 + 1e-9 else
+               f"no incident makes '{worst}' often enough") +
+            "; choose a success probability of at least 0.5, or stronger disturbances in "
+            "the calibration file")
     conversion = {name: {label: float(matrix[row, column])
                          for column, label in enumerate(OUTCOMES)}
                   for row, name in enumerate(names)}

@@ -123,12 +123,16 @@ def _cells(mdp: GridMDP, blocked: bool) -> tuple[int, ...]:
     return tuple(int(cell) for cell in cells if not mdp.is_terminal(cell))
 
 
-def check_trials(trials: int, seed: int) -> None:
-    """Refuse a trial count outside 1..``MAX_TRIALS`` or a negative seed (``TrialError``)."""
-    if trials < 1:
-        raise TrialError(f"--trials must be at least 1, got {trials}")
+def check_trials(trials: int, seed: int, flag: str = "--trials", least: int = 1) -> None:
+    """Refuse a trial count outside ``least``..``MAX_TRIALS`` or a negative seed.
+
+    Raises:
+        TrialError: naming ``flag``, the option the count came from.
+    """
+    if trials < least:
+        raise TrialError(f"{flag} must be at least {least}, got {trials}")
     if trials > MAX_TRIALS:
-        raise TrialError(f"--trials must be at most {MAX_TRIALS:,} (some twenty minutes of "
+        raise TrialError(f"{flag} must be at most {MAX_TRIALS:,} (some twenty minutes of "
                          f"physics), got {trials}")
     if seed < 0:
         raise TrialError(f"--seed must be a non-negative integer, got {seed}")

@@ -4,6 +4,7 @@ import json
 import math
 import subprocess
 import sys
+from dataclasses import replace
 
 import pytest
 from navexplain.planning import GridMDP, TransitionModel
@@ -139,9 +140,18 @@ def test_fit_reaches_a_skewed_model_and_validates():
     assert result.overall.p_value > SIGNIFICANCE, result.to_dict()
 
 
-def test_a_fit_needs_room_for_the_incidents():
-    with pytest.raises(TrialError, match="at least 5 for a fit"):
+def test_a_fit_needs_one_trial_per_incident():
+    with pytest.raises(TrialError, match="--fit-trials must be at least 5, got 4"):
         fit(TransitionModel(), 0, load_parameters(), trials=4)
+
+
+def test_a_fit_beyond_what_the_disturbances_can_do_is_refused():
+    # shoves too weak to cross a cell boundary cannot make half the moves end left
+    weak = load_parameters()
+    weak = replace(weak, push=replace(weak.push, side_impulse=(1.0, 1.2)))
+    with pytest.raises(TrialError, match=r"reach success probability 0\.5 with that split: no "
+                                         r"incident makes 'left' often enough"):
+        fit(TransitionModel(0.5, 0.0, 1.0, 0.0, 0.0), 0, weak, trials=60)
 
 
 def test_calibration_file_round_trip_and_errors(tmp_path):
