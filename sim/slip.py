@@ -7,7 +7,8 @@ Nothing here draws an outcome. A move (``carry_out``):
        (``navexplain.sim.disturbances``) start acting;
     2. the drive ends when the odometry says the robot has arrived, when the bumper
        touches something, or when the accelerometer feels a jolt (a push, the tyres
-       gripping again after spinning). The robot brakes to rest and takes a localisation
+       gripping again after spinning); a turn or drive that does not converge in time
+       ends like a jolt. The robot brakes to rest and takes a localisation
        fix (``MoveDisturbances.fix``);
     3. after a jolt, a robot that is still in its starting cell resumes the move (it has
        not left; the move goes on). Otherwise it settles into the cell the fix says it is
@@ -31,13 +32,20 @@ The outcome (``classify``), from the cell the true pose ended in:
 from __future__ import annotations
 
 import math
+from collections.abc import Callable
 from typing import NamedTuple
 
 import numpy as np
 from navexplain.planning import Action, GridMDP, SlipKind
 from navexplain.planning.errors import NavexplainError
 from navexplain.sim.disturbances import MoveDisturbances
-from navexplain.sim.robot import POSITION_TOLERANCE, Interruption, Robot, wrap_angle
+from navexplain.sim.robot import (
+    POSITION_TOLERANCE,
+    ControlError,
+    Interruption,
+    Robot,
+    wrap_angle,
+)
 from navexplain.sim.scene import CELL_SIZE, action_heading, cell_at, cell_center
 
 __all__ = [
@@ -128,9 +136,7 @@ def carry_out(robot: Robot, mdp: GridMDP, cell: int, action: Action,
     robot.before_tick = disturbances.apply
     contact_angle = None
     try:
-        robot.turn_to(heading)
-        disturbances.arm(robot)
-        reason = robot.drive_to(*target)
+        reason = _leg(robot, *target, facing=heading, on_facing=disturbances.arm)
         moving_on = reason is not Interruption.ARRIVED  # the move itself is still under way
         settled = max(SETTLED_RADIUS, 3.0 * disturbances.fix_position)
         deadline = robot.time + SETTLE_TIME
@@ -150,7 +156,7 @@ def carry_out(robot: Robot, mdp: GridMDP, cell: int, action: Action,
             if here is None:
                 break
             if reason is Interruption.JOLT and moving_on and here == cell:
-                reason = _go_to(robot, *target)
+                reason = _leg(robot, *target)
                 moving_on = reason is not Interruption.ARRIVED
                 continue
             moving_on = False
@@ -158,7 +164,7 @@ def carry_out(robot: Robot, mdp: GridMDP, cell: int, action: Action,
             if math.hypot(robot.estimate.x - centre[0],
                           robot.estimate.y - centre[1]) < settled:
                 return MoveReport(contact_angle, legs)
-            reason = _go_to(robot, *centre)
+            reason = _leg(robot, *centre)
         pose = robot.pose()
         raise SettleError(
             f"the robot could not settle into a cell within {SETTLE_TIME:g} s ({legs} legs) of "
@@ -169,6 +175,29 @@ def carry_out(robot: Robot, mdp: GridMDP, cell: int, action: Action,
         disturbances.finish(robot)
         robot.before_tick = None
         robot.encoder_errors = (0.0, 0.0)
+
+
+def _leg(robot: Robot, x: float, y: float, facing: float | None = None,
+         on_facing: Callable[[Robot], None] | None = None) -> Interruption:
+    """One leg toward ``(x, y)``; with ``facing``, a turn to it first, then ``on_facing``.
+
+    ``on_facing(robot)`` runs between the turn and the drive: the move's disturbances start
+    as the robot sets off.
+
+    A leg whose turn or drive does not converge in time (the wheels spinning on a slippery
+    floor, say) ends like a jolt: the robot stops and takes a fix, and the move goes on
+    from where it really is.
+    """
+    try:
+        if facing is not None:
+            robot.turn_to(facing)
+            if on_facing is not None:
+                on_facing(robot)
+            return robot.drive_to(x, y)
+        return _go_to(robot, x, y)
+    except ControlError:
+        robot.command(0.0, 0.0)
+        return Interruption.JOLT
 
 
 def _touch_bearing(robot: Robot) -> float | None:
