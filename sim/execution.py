@@ -237,9 +237,13 @@ class Simulation:
         """Put the robot at rest on ``cell``'s centre facing ``yaw``, its estimate exact.
 
         Raises:
-            ValueError: when ``cell`` is not on the map.
+            ValueError: when ``cell`` is not a free cell of the map.
         """
-        self.robot.place(*cell_center(self.mdp.grid_map, cell), yaw)
+        centre = cell_center(self.mdp.grid_map, cell)
+        if not self.mdp.free[cell]:
+            raise ValueError(f"cell {cell} is an obstacle; the robot can only stand on a free "
+                             "cell")
+        self.robot.place(*centre, yaw)
 
     def step(self, index: int, cell: int, action: Action,
              rng: np.random.Generator) -> TraceStep:

@@ -17,7 +17,9 @@ Nothing here draws an outcome. A move (``carry_out``):
        within ``SETTLED_RADIUS`` of the centre (or within three standard deviations of the
        fix's error, when the fix is worse: the robot cannot know its place any better). A
        robot that has not settled within ``SETTLE_TIME`` simulated seconds raises
-       ``SettleError``: it is never moved by hand.
+       ``SettleError``: it is never moved by hand. Settled, it turns to face the compass
+       heading the narration assumes (``heading_after``: the side it slipped to after a
+       sideways slip, its move's direction otherwise).
 
 The outcome (``classify``), from the cell the true pose ended in:
     * the neighbour a slip kind's move reaches (``intended``, ``left``, ``right``,
@@ -36,6 +38,7 @@ from collections.abc import Callable
 from typing import NamedTuple
 
 import numpy as np
+from navexplain.explanation.corpus import heading_after
 from navexplain.planning import Action, GridMDP, SlipKind
 from navexplain.planning.errors import NavexplainError
 from navexplain.sim.disturbances import MoveDisturbances
@@ -154,7 +157,8 @@ def carry_out(robot: Robot, mdp: GridMDP, cell: int, action: Action,
             disturbances.fix(robot, rng)
             here = cell_at(grid_map, robot.estimate.x, robot.estimate.y)
             if here is None:
-                break
+                raise SettleError(f"the robot's fix puts it off the map after its move "
+                                  f"{action.word} from cell {cell}")
             if reason is Interruption.JOLT and moving_on and here == cell:
                 reason = _leg(robot, *target)
                 moving_on = reason is not Interruption.ARRIVED
@@ -163,18 +167,37 @@ def carry_out(robot: Robot, mdp: GridMDP, cell: int, action: Action,
             centre = cell_center(grid_map, here)
             if math.hypot(robot.estimate.x - centre[0],
                           robot.estimate.y - centre[1]) < settled:
-                return MoveReport(contact_angle, legs)
+                break
             reason = _leg(robot, *centre)
-        pose = robot.pose()
-        raise SettleError(
-            f"the robot could not settle into a cell within {SETTLE_TIME:g} s ({legs} legs) of "
-            f"its move "
-            f"{action.word} from cell {cell}: it is at ({pose.x:.2f}, {pose.y:.2f}) m; the "
-            "disturbances are too strong for the controller (lower --noise-scale)")
+        else:
+            pose = robot.pose()
+            raise SettleError(
+                f"the robot could not settle into a cell within {SETTLE_TIME:g} s ({legs} "
+                f"legs) of its move {action.word} from cell {cell}: it is at ({pose.x:.2f}, "
+                f"{pose.y:.2f}) m; the disturbances are too strong for the controller (lower "
+                "--noise-scale)")
     finally:
         disturbances.finish(robot)
         robot.before_tick = None
         robot.encoder_errors = (0.0, 0.0)
+    _square_up(robot, mdp, cell, action, here)
+    return MoveReport(contact_angle, legs)
+
+
+def _square_up(robot: Robot, mdp: GridMDP, cell: int, action: Action, here: int | None) -> None:
+    """Face the compass heading the narration tells (``heading_after``), at rest.
+
+    The robot knows from its fix which neighbour it settled in: a sideways one leaves it
+    facing that side, anything else facing its move. A turn that does not converge (a
+    floor without grip) leaves the heading as it is.
+    """
+    kinds = [slip for slip in (SlipKind.LEFT, SlipKind.RIGHT)
+             if here != cell and mdp.move(cell, slip.direction(action)) == here]
+    facing = heading_after(action, kinds[0] if kinds else SlipKind.INTENDED)
+    try:
+        robot.turn_to(action_heading(facing))
+    except ControlError:
+        robot.command(0.0, 0.0)
 
 
 def _leg(robot: Robot, x: float, y: float, facing: float | None = None,

@@ -23,7 +23,7 @@ from navexplain.sim.disturbances import (
     TractionLoss,
 )
 from navexplain.sim.execution import Simulation, execute_plan
-from navexplain.sim.robot import ControlError
+from navexplain.sim.robot import ControlError, wrap_angle
 from navexplain.sim.scene import action_heading, cell_center
 from navexplain.sim.slip import SettleError, carry_out, classify
 from navexplain.sim.trials import ARENA, open_cells
@@ -144,3 +144,26 @@ def test_a_robot_that_cannot_settle_is_an_error(paper_mdp):
             (SettleError, ControlError), match="settle"):
         carry_out(simulation.robot, paper_mdp, 18, Action.NORTH, endless_ice,
                   np.random.default_rng(0))
+
+
+@pytest.mark.parametrize("outcome, facing", [("left", Action.WEST), ("right", Action.EAST),
+                                             ("back", Action.NORTH), ("stay", Action.NORTH)],
+                         ids=["left", "right", "back", "stay"])
+def test_a_settled_robot_faces_the_heading_the_narration_tells(outcome, facing):
+    # heading_after: a sideways slip leaves it facing the slip's side, else its move
+    mdp = GridMDP(ARENA)
+    with Simulation(mdp, cell=21, parameters=only(INCIDENTS[outcome])) as simulation:
+        simulation.reset(21, 0.0)  # row 3, col 3: four free neighbours; facing east
+        step = simulation.step(0, 21, Action.NORTH, np.random.default_rng(4))
+    assert step.outcome.label == outcome
+    assert abs(wrap_angle(step.pose.yaw - action_heading(facing))) < math.radians(3)
+
+
+def test_reset_puts_the_robot_on_a_free_cell_only(paper_mdp):
+    with Simulation(paper_mdp) as simulation:
+        simulation.reset(18, 0.0)
+        assert simulation.cell() == 18 and simulation.robot.estimate == (3.5, 1.5, 0.0)
+        with pytest.raises(ValueError, match="cell 16 is an obstacle"):
+            simulation.reset(16)
+        with pytest.raises(ValueError, match="cell 99 is not on the 5x5 map"):
+            simulation.reset(99)
