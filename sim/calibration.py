@@ -41,7 +41,7 @@ from dataclasses import dataclass
 
 import numpy as np
 from navexplain.planning import GridMap, TransitionModel
-from navexplain.sim.disturbances import DisturbanceParameters
+from navexplain.sim.disturbances import INCIDENTS, DisturbanceParameters
 from navexplain.sim.robot import TIME_STEP
 from navexplain.sim.trials import (
     FIT_PURPOSE,
@@ -380,7 +380,7 @@ def fit(transition_model: TransitionModel, seed: int, base: DisturbanceParameter
                                            for index in range(4))) for incident in range(4)]
     run = run_trials(trials, trial_generator(seed, FIT_PURPOSE), base, grid_map,
                      time_step=time_step, variants=variants, progress=progress)
-    names = ("none", "traction_loss", "push_left", "push_right", "push_back")
+    names = ("none", *INCIDENTS)
     matrix = np.zeros((5, len(OUTCOMES)))
     for trial, record in enumerate(run.records):
         matrix[trial % 5, OUTCOMES.index(record.outcome)] += 1

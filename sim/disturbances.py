@@ -49,6 +49,7 @@ from navexplain.sim.robot import WHEEL_FRICTION, Robot
 
 __all__ = [
     "DEFAULT_CALIBRATION",
+    "INCIDENTS",
     "CalibrationFileError",
     "DisturbanceParameters",
     "MoveDisturbances",
@@ -59,6 +60,8 @@ __all__ = [
     "save_parameters",
 ]
 
+#: The four incidents, in the order of ``DisturbanceParameters.rates``.
+INCIDENTS = ("traction_loss", "push_left", "push_right", "push_back")
 #: The calibration shipped for the default model (0.8, then 0.05 each).
 DEFAULT_CALIBRATION = ("calibration", "default.toml")
 
@@ -129,6 +132,11 @@ class DisturbanceParameters:
         return (self.traction_loss.rate, self.push.left_rate, self.push.right_rate,
                 self.push.back_rate)
 
+    @property
+    def rate_table(self) -> dict[str, float]:
+        """Incident name (``INCIDENTS``) -> its probability per move."""
+        return dict(zip(INCIDENTS, self.rates, strict=True))
+
     def sample(self, rng: np.random.Generator, noise_scale: float = 1.0) -> MoveDisturbances:
         """Draw one move's disturbances, scaled by ``noise_scale``.
 
@@ -163,7 +171,7 @@ class DisturbanceParameters:
             angle = (math.pi / 2, -math.pi / 2, math.pi)[incident - 1]
             pushes = (Push(push.window * timing, push.duration, impulse / push.duration,
                            angle + math.radians(push.spread_deg) * spread,
-                           ("push_left", "push_right", "push_back")[incident - 1]),)
+                           INCIDENTS[incident]),)
         estimate = self.estimate
         return MoveDisturbances(
             traction, pushes,

@@ -339,8 +339,13 @@ def describe_step(mdp: GridMDP, step: TraceStep) -> str:
 
 
 def trace_document(plan: Plan, seed: int, steps: Sequence[TraceStep],
-                   time_step: float = TIME_STEP, noise_scale: float = 1.0) -> dict:
-    """The ``trace.json`` document: the run's settings and one entry per executed step."""
+                   time_step: float = TIME_STEP, noise_scale: float = 1.0,
+                   parameters: DisturbanceParameters | None = None) -> dict:
+    """The ``trace.json`` document: the run's settings and one entry per executed step.
+
+    The settings include the noise scale and, when given, the disturbances' rates per move
+    (from the calibration file the run used).
+    """
     mdp = plan.mdp
     model = mdp.transition_model
     return {
@@ -353,6 +358,7 @@ def trace_document(plan: Plan, seed: int, steps: Sequence[TraceStep],
                                 for slip in SlipKind if slip is not SlipKind.INTENDED}},
         "time_step": time_step,
         "noise_scale": noise_scale,
+        **({} if parameters is None else {"disturbance_rates": parameters.rate_table}),
         "start": mdp.start,
         "destination": mdp.destination,
         "reached_destination": _reached(steps),
@@ -474,7 +480,8 @@ def execute_plan(plan: Plan, preference: Preference, out_dir: str | Path | None,
                 files["run.gif"] = folder / "run.gif"
     if folder is not None:
         atomic_write_json(folder / "trace.json",
-                          trace_document(plan, seed, steps, time_step, noise_scale))
+                          trace_document(plan, seed, steps, time_step, noise_scale,
+                                         simulation.parameters))
         atomic_write_text(folder / "narration.txt",
                           "".join(f"{line}\n" for line in narration if line is not None))
         files.update({"trace.json": folder / "trace.json",

@@ -8,6 +8,7 @@ import sys
 import pytest
 from navexplain.explanation import ExecutedStep, Preference, narrate
 from navexplain.planning import Action, SlipKind
+from navexplain.sim.disturbances import load_parameters
 from navexplain.sim.execution import execute_plan
 from navexplain.sim.scene import cell_at, cell_center
 
@@ -65,6 +66,7 @@ def test_trace_json_has_one_entry_per_step(run):
     document = json.loads((folder / "trace.json").read_text())
     assert document["map"] == "paper" and document["seed"] == SEED
     assert document["noise_scale"] == 1.0
+    assert document["disturbance_rates"] == load_parameters().rate_table
     assert document["reached_destination"] is True
     assert len(document["steps"]) == document["steps_taken"] == len(result.steps)
     first = document["steps"][0]

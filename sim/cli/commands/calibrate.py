@@ -122,8 +122,7 @@ def run(args: argparse.Namespace) -> int:
                      progress=_progress("fitting"))
         parameters = fitted.parameters
         save_parameters(parameters, target)
-        rates = dict(zip(("traction_loss", "push_left", "push_right", "push_back"),
-                         parameters.rates, strict=True))
+        rates = parameters.rate_table
         lines.append(f"fitted {fitted.trials} trials in {fitted.wall_seconds:.1f} s; rates "
                      "per move: " + ", ".join(f"{name} {rate:.4f}"
                                               for name, rate in rates.items()))
