@@ -147,8 +147,9 @@ class DisturbanceParameters:
         rates) and, compounded (a shove on a slippery floor), would send the robot
         several cells away, an outcome the MDP has no name for.
 
-        Always consumes the same six numbers from ``rng``, whatever happens, so the draws
-        of a run depend only on its seed and its number of moves.
+        Always consumes the same six numbers from ``rng``, whatever the rates. The
+        localisation fixes draw from the same generator (three normals each, as many as
+        the physics needs), so a run is repeatable from its seed alone.
         """
         s = noise_scale
         choice, timing, size = rng.random(3)
