@@ -10,6 +10,7 @@ from navexplain.explanation.preference import DEFAULTS, ELEMENTS, Corpus, Specif
 from navexplain.planning import Objective
 
 __all__ = [
+    "add_disturbance_arguments",
     "add_json_argument",
     "add_map_argument",
     "add_objective_argument",
@@ -22,6 +23,7 @@ __all__ = [
     "print_result",
     "seed",
     "solved",
+    "transition_model",
 ]
 
 #: The choices of each enumerated flag, from the enums themselves.
@@ -31,9 +33,47 @@ CORPORA = tuple(member.value for member in Corpus)
 
 
 def add_map_argument(parser: argparse.ArgumentParser) -> None:
-    """``MAP``: a map file's path or a bundled map's name."""
+    """``MAP``: a map file's path or a bundled map's name; ``--model FILE``: its slip model."""
     parser.add_argument("map", metavar="MAP",
                         help="a map file (TOML) or a bundled map's name, e.g. 'paper'")
+    parser.add_argument("--model", metavar="FILE", default=None,
+                        help="plan with this transition model file (e.g. written by "
+                             "'navexplain identify'; default: the paper's 0.8 / 0.05 each)")
+
+
+def transition_model(args: argparse.Namespace):
+    """The ``TransitionModel`` of ``--model FILE``, or None for the default.
+
+    Raises:
+        ModelFileError: when the file cannot be read or is not a valid model.
+    """
+    path = getattr(args, "model", None)
+    if path is None:
+        return None
+    from navexplain.sim.identification import load_model
+
+    return load_model(path)
+
+
+def noise_scale(text: str) -> float:
+    """A noise scale: a finite number at least 0 (anything else is a usage error)."""
+    try:
+        value = float(text)
+    except ValueError:
+        value = -1.0
+    if not 0.0 <= value < float("inf"):
+        raise argparse.ArgumentTypeError(f"expected a number at least 0, got '{text}'")
+    return value
+
+
+def add_disturbance_arguments(parser: argparse.ArgumentParser) -> None:
+    """``--params FILE`` (the calibration) and ``--noise-scale F`` (scales every disturbance)."""
+    parser.add_argument("--params", metavar="FILE", default=None,
+                        help="the disturbances' calibration file (default: the shipped one, "
+                             "fitted to 0.8 / 0.05 each)")
+    parser.add_argument("--noise-scale", type=noise_scale, default=1.0, metavar="F",
+                        help="multiply every disturbance's probability and size by F (0: "
+                             "none, the robot always reaches its intended cell; default: 1)")
 
 
 def add_objective_argument(parser: argparse.ArgumentParser, asked: bool = False) -> None:
@@ -120,7 +160,7 @@ def preference_and_plan(args: argparse.Namespace):
 
     grid_map = load_map(args.map)
     preference = Preference.parse(grid_map=grid_map, **preset_from_flags(args, grid_map))
-    return preference, solved(grid_map, preference.objective)
+    return preference, solved(grid_map, preference.objective, transition_model(args))
 
 
 def long_job(what: str, job, grid_map):
@@ -131,14 +171,14 @@ def long_job(what: str, job, grid_map):
                  job)
 
 
-def solved(grid_map, objective):
-    """``solve`` the map for ``objective`` (a ``long_job``).
+def solved(grid_map, objective, model=None):
+    """``solve`` the map under ``model`` (default: the paper's) for ``objective``, a ``long_job``.
 
     A destination the start cannot reach fails at once, its error the only line on stderr.
     """
     from navexplain.planning import GridMDP, solve
 
-    mdp = GridMDP(grid_map)
+    mdp = GridMDP(grid_map, model)
     if mdp.distances_to_destination()[mdp.start] < 0:
         return solve(mdp, objective)  # raises UnreachableDestinationError
     return long_job(f"planning {objective.phrase}", lambda: solve(mdp, objective), grid_map)

@@ -26,8 +26,8 @@ from navexplain.sim.output import write_error
 __all__ = ["COMMANDS", "LINE_LIMIT", "build_parser", "error_line", "main", "one_line"]
 
 #: The commands, in the order ``--help`` lists them.
-COMMANDS = ("plan", "explain", "ask", "chat", "run", "demo", "execute", "calibrate", "bench",
-            "study")
+COMMANDS = ("plan", "explain", "ask", "chat", "run", "demo", "execute", "calibrate", "identify",
+            "bench", "study")
 
 EXIT_OK, EXIT_FAILURE, EXIT_BAD_INPUT = 0, 1, 2
 

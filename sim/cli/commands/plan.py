@@ -37,6 +37,7 @@ from navexplain.sim.cli.arguments import (
     long_job,
     print_result,
     solved,
+    transition_model,
 )
 
 HELP = "plan; print the nominal route and its statistics"
@@ -141,7 +142,7 @@ def plan_text(plan: Plan, document: dict) -> str:
 def run(args: argparse.Namespace) -> int:
     """Plan and print."""
     grid_map = load_map(args.map)
-    plan = solved(grid_map, Objective.parse(args.objective))
+    plan = solved(grid_map, Objective.parse(args.objective), transition_model(args))
     document = long_job("computing the route's statistics", lambda: plan_document(plan),
                         grid_map)
     print_result(args, document, plan_text(plan, document))
