@@ -36,15 +36,15 @@ Fitting (``fit``, ``navexplain calibrate --fit``):
 from __future__ import annotations
 
 import math
-from collections.abc import Callable, Mapping, Sequence
+from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
 
 import numpy as np
 from navexplain.planning import GridMap, TransitionModel
 from navexplain.sim.disturbances import INCIDENTS, DisturbanceParameters
+from navexplain.sim.progress import Progress
 from navexplain.sim.robot import TIME_STEP
 from navexplain.sim.trials import (
-from navexplain.sim.progress import Progress
     FIT_PURPOSE,
     GROUPS,
     OUTCOMES,

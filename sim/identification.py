@@ -23,7 +23,7 @@ The optional ``[identification]`` table records how the numbers were measured.
 
 from __future__ import annotations
 
-from collections.abc import Callable, Mapping
+from collections.abc import Mapping
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -32,9 +32,9 @@ from navexplain.planning.errors import NavexplainError
 from navexplain.sim.calibration import wilson_interval
 from navexplain.sim.disturbances import DisturbanceParameters, read_toml
 from navexplain.sim.output import atomic_write_text
+from navexplain.sim.progress import Progress
 from navexplain.sim.robot import TIME_STEP
 from navexplain.sim.trials import (
-from navexplain.sim.progress import Progress
     IDENTIFICATION_PURPOSE,
     OUTCOMES,
     check_trials,
