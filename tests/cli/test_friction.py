@@ -40,16 +40,16 @@ def test_execute_json_keeps_progress_on_stderr(tmp_path, cli):
 
 
 def test_a_slip_has_the_same_words_in_progress_and_narration(tmp_path, cli):
-    result = cli.run("execute", "paper", "--seed", "0", "--no-gif", "--json", "--out",
+    result = cli.run("execute", "paper", "--seed", "1", "--no-gif", "--json", "--out",
                      str(tmp_path / "run"), cwd=tmp_path)
     document = json.loads(result.stdout)
     sideways = [step for step in document["steps"] if step["slip"] in ("left", "right", "back")
                 and not step["bump"]]
-    assert sideways, "seed 0 has a sideways slip on the paper map"
+    assert sideways, "seed 1 has a sideways slip on the paper map"
     lines = result.stderr.splitlines()
     for step in sideways:
         line = lines[step["step"] - 1]
-        direction = line.rsplit("(slipped ", 1)[1].rstrip(")")
+        direction = line.rsplit("(slipped ", 1)[1].rstrip(")").split(":")[0]
         assert direction in ("north", "south", "east", "west"), line
         assert any(f"slipped {direction} into grid {step['outcome_cell']}" in sentence
                    for sentence in document["narration"]), (line, document["narration"])
@@ -98,13 +98,14 @@ def test_run_plays_a_bundled_session_by_name(tmp_path, cli):
     assert "spec" not in help_text and '"steps": [' in help_text
 
 
-def test_calibrate_counts_one_open_cell_in_the_singular(tmp_path, cli):
+def test_calibrate_counts_one_trial_in_the_singular(tmp_path, cli):
     (tmp_path / "room.toml").write_text('layout = """\nS . .\n. . .\n. . D\n"""\n',
                                         encoding="utf-8")
     result = cli.run("calibrate", "--trials", "1", "--map", "room.toml", cwd=tmp_path)
     assert result.returncode in (0, 1), result.stderr  # one trial: the fit may be bad
-    assert result.stdout.startswith("1 single-step trial on 1 open cell, seed 0:")
-    assert result.stderr == "calibration trials 1/1\n"
+    assert result.stdout.startswith("1 single-move trial against success 0.8")
+    assert any(line.startswith("  open cells: 1 trial,") for line in result.stdout.splitlines())
+    assert result.stderr == "validation trials 1/1\n"
 
 
 def test_calibrate_json_reports_its_trials_on_stderr(tmp_path, cli):
@@ -112,7 +113,7 @@ def test_calibrate_json_reports_its_trials_on_stderr(tmp_path, cli):
     assert result.returncode in (0, 1), result.stderr
     assert json.loads(result.stdout)["trials"] == 30
     lines = result.stderr.splitlines()
-    assert lines[0] == "calibration trials 1/30" and lines[-1] == "calibration trials 30/30"
+    assert lines[0] == "validation trials 1/30" and lines[-1] == "validation trials 30/30"
 
 
 # -- the reporter itself ----------------------------------------------------------------------

@@ -207,7 +207,7 @@ def test_calibrate_command_json():
     assert set(document["groups"]) == {"open", "edge"}
     assert document["contacts"] == document["groups"]["edge"]["contacts"]
     assert completed.returncode == (0 if document["good_fit"] else 1)
-    assert "validating: 100/100 trials" in completed.stderr
+    assert "validation trials 100/100" in completed.stderr
 
 
 def test_calibrate_exits_1_on_a_bad_fit():
@@ -221,7 +221,7 @@ def test_calibrate_fit_writes_the_file(tmp_path):
     completed = _calibrate("--fit", "--fit-trials", "100", "--trials", "50", "--params",
                            str(target), "--success-probability", "0.9")
     assert completed.returncode in (0, 1), completed.stderr
-    assert "fitting: 100/100 trials" in completed.stderr
+    assert "fitting trials 100/100" in completed.stderr
     assert load_parameters(target).model == TransitionModel(0.9)
     again = _calibrate("--fit", "--params", str(target))
     assert again.returncode == 2 and "exists; pass --force" in again.stderr

@@ -59,7 +59,7 @@ def test_identify_writes_a_model_that_plan_and_explain_use(tmp_path):
         "success_probability"]
     # on a slippery floor a shove carries the robot further: often past its neighbours
     assert document["probabilities"]["other"] > 0.05
-    assert "identifying: 300/300 trials" in completed.stderr
+    assert "identification trials 300/300" in completed.stderr
     default = json.loads(_navexplain("plan", "paper", "--json").stdout)
     identified_plan = json.loads(_navexplain("plan", "paper", "--json", "--model",
                                              str(model_file)).stdout)

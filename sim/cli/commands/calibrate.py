@@ -129,6 +129,11 @@ def run(args: argparse.Namespace) -> int:
     return 0 if result.is_good_fit else 1
 
 
+def _count(number: int, noun: str) -> str:
+    """``1 trial``, ``2 trials``."""
+    return f"{number} {noun}{'' if number == 1 else 's'}"
+
+
 def _report(result, model: TransitionModel, args: argparse.Namespace) -> list[str]:
     """The text report: the overall table, one line per group, the verdict."""
     from navexplain.sim.calibration import OTHER_LIMIT, SIGNIFICANCE
@@ -139,7 +144,7 @@ def _report(result, model: TransitionModel, args: argparse.Namespace) -> list[st
     rows += [f"  {label:<9}{count:>9}{expected[label]:>10.1f}"
              f"{intervals[label][0]:>8.1f}-{intervals[label][1]:<7.1f}"
              for label, count in overall.observed.items()]
-    groups = [f"  {name} cells: {test.trials} trials, chi2 = {test.chi2:.2f}, p = "
+    groups = [f"  {name} cells: {_count(test.trials, 'trial')}, chi2 = {test.chi2:.2f}, p = "
               f"{test.p_value:.4f}, {test.contacts} touched an obstacle or wall"
               for name, test in result.groups.items()]
     if result.is_good_fit:
@@ -150,7 +155,8 @@ def _report(result, model: TransitionModel, args: argparse.Namespace) -> list[st
     else:
         verdict = f"BAD FIT: the physics do not follow the model (p < {SIGNIFICANCE})"
     return [
-        f"{overall.trials} single-move trials against success {model.success_probability} "
+        f"{_count(overall.trials, 'single-move trial')} against success "
+        f"{model.success_probability} "
         f"and split {model.stay_weight:g}:{model.left_weight:g}:{model.right_weight:g}:"
         f"{model.back_weight:g}, noise scale {result.noise_scale:g}, seed {args.seed}: "
         f"{result.simulated_time:.0f} simulated seconds in {result.wall_seconds:.1f} s",
