@@ -3,7 +3,8 @@
 A vocabulary turns the data of one sentence (the state, the action, the robot's heading
 on arriving, whether the state is off the nominal route) into two phrases, the action
 ("moves east") and the place with its preposition ("in grid 12"), which the template
-"The robot <action> <place>." joins (paper section III-C):
+"The robot <action> <place>." joins (paper section III-C). Each corpus is realised by a
+module of its own under ``navexplain.explanation.realise``:
 
 * ``concrete``: cardinal directions and cell ids, "moves east in grid 12";
 * ``landmark``: the high-level world of the paper's Figure 2, named places (the map's
@@ -15,6 +16,11 @@ on arriving, whether the state is off the nominal route) into two phrases, the a
 * ``egocentric``: turns relative to the robot's heading (the direction of its last move),
   "turns left in grid 22", "goes straight in grid 21"; with no heading yet (at the start)
   the robot "sets off east from grid 20".
+
+A vocabulary also says which consecutive route states read the same (``run_key``), so the
+sentence planner (``navexplain.explanation.explain``) tells such a run once
+(``run_words``: "moves north from grid 22 to grid 12"), and how to resume after states
+that were not told (``lead_words``: "Heading east after turning left in grid 110,").
 """
 
 from __future__ import annotations
@@ -22,19 +28,15 @@ from __future__ import annotations
 import abc
 import functools
 from collections import deque
+from collections.abc import Hashable, Sequence
 from typing import NamedTuple
 
-from navexplain.explanation.landmark_words import (
-    blocker,
-    landmark_action,
-    landmark_place,
-    landmark_question_place,
-    place_preposition,
-)
+from navexplain.explanation.landmark_words import blocker, place_preposition
 from navexplain.explanation.preference import Corpus
 from navexplain.planning import Action, GridMap, Plan, RouteStep, SlipKind, nominal_route
 
 __all__ = [
+    "Resumption",
     "RouteContext",
     "Vocabulary",
     "Wording",
@@ -54,6 +56,20 @@ class Wording(NamedTuple):
 
     action: str
     place: str
+
+
+class Resumption(NamedTuple):
+    """Where a told state follows route states that were not told (a gap in the telling).
+
+    Attributes:
+        heading: the compass heading on arriving in the state.
+        turn_cell: the last skipped state where the robot turned, or None.
+        turn: that turn relative to the heading it had there ("left", "right", "around").
+    """
+
+    heading: Action
+    turn_cell: int | None = None
+    turn: str | None = None
 
 
 # The verbs the vocabularies use: third person -> (base form, gerund).
@@ -151,20 +167,20 @@ class RouteContext:
         return index - before, after - index
 
     @functools.cached_property
-    def nearest_place(self) -> dict[int, tuple[str, int]]:
-        """Free cell -> (the nearest named place, how many moves away); BFS, first found wins."""
+    def nearest_place(self) -> dict[int, tuple[str, int, int]]:
+        """Free cell -> (the nearest named place, how many moves away, its cell); BFS."""
         mdp = self.plan.mdp
         named = [c for c in range(self.grid_map.num_cells)
                  if self.grid_map.is_free(c) and self.grid_map.place_name(c) is not None]
-        nearest = {cell: (self.grid_map.place_name(cell), 0) for cell in named}
+        nearest = {cell: (self.grid_map.place_name(cell), 0, cell) for cell in named}
         queue = deque(named)
         while queue:
             cell = queue.popleft()
-            name, moves = nearest[cell]
+            name, moves, place_cell = nearest[cell]
             for next_cell in mdp.neighbours[cell]:
                 next_cell = int(next_cell)
                 if next_cell not in nearest:
-                    nearest[next_cell] = (name, moves + 1)
+                    nearest[next_cell] = (name, moves + 1, place_cell)
                     queue.append(next_cell)
         return nearest  # type: ignore[return-value]  # every name is set by construction
 
@@ -205,75 +221,35 @@ class Vocabulary(abc.ABC):
         """
         return self.place_words(context, state, action, heading, off_route)
 
+    def run_key(self, context: RouteContext, state: int, action: Action,
+                heading: Action | None) -> Hashable | None:
+        """What a route state reads as, for telling a run of them once; None: its own sentence.
 
-class ConcreteVocabulary(Vocabulary):
-    """Cardinal directions and cell ids: "moves east in grid 12"."""
+        Consecutive route states with the same key read the same (they differ at most in a
+        number or a cell id) and are told as one sentence (``run_words``).
+        """
+        return None
 
-    corpus = Corpus.CONCRETE
+    def run_words(self, context: RouteContext, states: Sequence[int], end: int) -> Wording:
+        """The words of one sentence telling the run ``states``, whose last move enters ``end``.
 
-    def action_words(self, context: RouteContext, state: int, action: Action,
-                     heading: Action | None) -> str:
-        """The cardinal move ("moves east"), or "stops" at the destination."""
-        return "stops" if action is Action.STOP else f"moves {action.word}"
+        The default: "moves north" (the first state's words) "from grid 22 to grid 12".
+        """
+        first = states[0]
+        action_words = self.action_words(context, first, context.plan.action(first),
+                                         context.route_heading(first))
+        return Wording(action_words, f"from grid {first} to grid {end}")
 
-
-class EgocentricVocabulary(Vocabulary):
-    """Turns relative to the robot's heading: "turns left in grid 22"."""
-
-    corpus = Corpus.EGOCENTRIC
-
-    def action_words(self, context: RouteContext, state: int, action: Action,
-                     heading: Action | None) -> str:
-        """Relative to the heading: "goes straight", "turns left"; "sets off east" first."""
-        if action is Action.STOP:
-            return "stops"
-        if heading is None or heading is Action.STOP:
-            # No heading yet: at the start the robot sets off; elsewhere (a state no walk
-            # of the plan reaches) only the compass can say where it goes.
-            at_start = state == context.grid_map.start
-            return f"sets off {action.word}" if at_start else f"heads {action.word}"
-        return {heading: "goes straight", heading.left: "turns left",
-                heading.right: "turns right", heading.back: "turns around"}[action]
-
-    def place_words(self, context: RouteContext, state: int, action: Action,
-                    heading: Action | None, off_route: bool) -> str:
-        """The cell ("in grid 12"); "from grid 20" when setting off."""
-        setting_off = (action is not Action.STOP and state == context.grid_map.start
-                       and (heading is None or heading is Action.STOP))
-        return f"from grid {state}" if setting_off else f"in grid {state}"
-
-    def question_place_words(self, context: RouteContext, state: int, action: Action,
-                             heading: Action | None, off_route: bool) -> str:
-        """Always "in grid 12": "a different action in grid 20", not "from grid 20"."""
-        return f"in grid {state}"
+    def lead_words(self, resumption: Resumption) -> str:
+        """The words before "the robot" when earlier route states were not told ("")."""
+        return ""
 
 
-class LandmarkVocabulary(Vocabulary):
-    """Named places and areas, the paper's high-level corpus (see ``landmark_words``)."""
-
-    corpus = Corpus.LANDMARK
-
-    def action_words(self, context: RouteContext, state: int, action: Action,
-                     heading: Action | None) -> str:
-        """By what the move enters: "moves to the landmark", "turns into the alleyway"..."""
-        named = context.grid_map.place_name(state) is not None
-        return landmark_action(context, state, action, heading, use_heading=not named)
-
-    def place_words(self, context: RouteContext, state: int, action: Action,
-                    heading: Action | None, off_route: bool) -> str:
-        """A named place ("in the start"), else where on its leg ("towards the lobby")."""
-        return landmark_place(context, state, action, heading, off_route)
-
-    def question_place_words(self, context: RouteContext, state: int, action: Action,
-                             heading: Action | None, off_route: bool) -> str:
-        """"on the way to the lobby" for "towards the lobby", "next to the lobby"..."""
-        return landmark_question_place(context, state, action, heading, off_route)
-
-
-_VOCABULARIES = {vocabulary.corpus: vocabulary for vocabulary in
-                 (ConcreteVocabulary(), LandmarkVocabulary(), EgocentricVocabulary())}
-
-
+@functools.cache
 def find_corpus(corpus: Corpus) -> Vocabulary:
-    """findCorpus(co): the vocabulary V of a corpus."""
-    return _VOCABULARIES[corpus]
+    """findCorpus(co): the vocabulary V of a corpus (one realisation module each)."""
+    from navexplain.explanation.realise import concrete, egocentric, landmark
+
+    modules = {Corpus.CONCRETE: concrete, Corpus.LANDMARK: landmark,
+               Corpus.EGOCENTRIC: egocentric}
+    return modules[corpus].VOCABULARY

@@ -25,14 +25,12 @@ from __future__ import annotations
 
 from typing import NamedTuple, Protocol
 
+from navexplain.explanation.words import number_word
 from navexplain.planning import Action, GridMap, Plan, RouteStep
 
 __all__ = ["Area", "area_of", "blocker", "landmark_action", "landmark_place",
-           "landmark_question_place", "number_word", "place_preposition"]
+           "landmark_question_place", "offset_words", "passed_place", "place_preposition"]
 
-_NUMBER_WORDS = ("zero", "one", "two", "three", "four", "five", "six", "seven", "eight",
-                 "nine", "ten", "eleven", "twelve", "thirteen", "fourteen", "fifteen",
-                 "sixteen", "seventeen", "eighteen", "nineteen", "twenty")
 # Areas one is "on" (a road) rather than "in" (a room, a passage).
 _ROADS = frozenset({"highway", "road", "street", "avenue", "boulevard", "walkway", "concourse",
                     "platform", "bridge", "ramp", "track"})
@@ -69,11 +67,6 @@ def blocker(grid_map: GridMap, cell: int, direction: Action) -> str:
     row, col = row + d_row, col + d_col
     inside = 0 <= row < grid_map.num_rows and 0 <= col < grid_map.num_cols
     return "an obstacle" if inside else "the wall"
-
-
-def number_word(count: int) -> str:
-    """A count up to twenty in words ("three"), larger ones in digits ("24")."""
-    return _NUMBER_WORDS[count] if 0 <= count < len(_NUMBER_WORDS) else str(count)
 
 
 class Area(NamedTuple):
@@ -161,7 +154,7 @@ class _Context(Protocol):
     def route_heading(self, cell: int) -> Action | None: ...
 
     @property
-    def nearest_place(self) -> dict[int, tuple[str, int]]: ...
+    def nearest_place(self) -> dict[int, tuple[str, int, int]]: ...
 
 
 def _turn(action: Action, heading: Action | None) -> str | None:
@@ -231,7 +224,7 @@ def _previous(context: _Context, state: int) -> int:
     return context.route[context.position[state] - 1].cell
 
 
-def _passed_place(context: _Context, state: int) -> str | None:
+def passed_place(context: _Context, state: int) -> str | None:
     """A named place next to ``state`` that the route does not enter, or None."""
     grid_map = context.grid_map
     for next_cell in context.plan.mdp.neighbours[state]:
@@ -248,9 +241,9 @@ def landmark_place(context: _Context, state: int, action: Action, heading: Actio
 
     A named place is "in"/"at" it (or "from" it when the move enters another named place);
     a cell whose move enters a named place is "from" its area; a plain route cell is placed
-    on its leg (see the module docstring); a cell off the route by the nearest named place
-    and how far it is: "next to the lobby", "near the lobby" (two moves), "four steps from
-    the lobby".
+    on its leg (see the module docstring); a cell off the route by where it lies from the
+    nearest named place (``offset_words``): "just north of the lobby", "two cells south and
+    one east of the lobby", so that no two off-route cells read alike.
     """
     grid_map = context.grid_map
     name = grid_map.place_name(state)
@@ -260,7 +253,7 @@ def landmark_place(context: _Context, state: int, action: Action, heading: Actio
     if name is not None:
         # "moves to the pharmacy from the pharmacy counter", not "in" it.
         return f"from {name}" if moves_to_place else f"{place_preposition(name)} {name}"
-    if moves_to_place:
+    if moves_to_place and not (off_route and state in context.nearest_place):
         # "moves to the landmark towards the landmark" would say it twice.
         return f"from {area_of(grid_map, state).noun}"
     if not off_route and context.is_on_route(state):
@@ -272,16 +265,38 @@ def landmark_place(context: _Context, state: int, action: Action, heading: Actio
         if since == 1 or (_route_changes_course(context, state)
                           and not _route_changes_course(context, _previous(context, state))):
             return f"towards {towards}"
-        passed = _passed_place(context, state)
+        passed = passed_place(context, state)
         if passed is not None:
             return f"past {passed}"
         return f"{number_word(to_go)} steps from {towards}"
     if state not in context.nearest_place:  # a map without named places
         return area_of(grid_map, state).inside
-    nearest, moves = context.nearest_place[state]
-    if moves == 1:
-        return f"next to {nearest}"
-    return f"near {nearest}" if moves == 2 else f"{number_word(moves)} steps from {nearest}"
+    nearest, _, place_cell = context.nearest_place[state]
+    if not moves_to_place:
+        return f"{offset_words(grid_map, place_cell, state)} {nearest}"
+    # "moves to the start from just north of it", not "... of the start" twice
+    it = "it" if grid_map.place_name(target) == nearest else nearest
+    return f"from {offset_words(grid_map, place_cell, state)} {it}"
+
+
+def offset_words(grid_map: GridMap, origin: int, cell: int) -> str:
+    """Where ``cell`` lies from ``origin``, to put before its name: "just north of".
+
+    Examples: one row up -> "just north of"; two rows down -> "two cells south of"; one up
+    and two right -> "one cell north and two east of"; the same cell -> "at".
+    """
+    (row, col), (origin_row, origin_col) = grid_map.row_col(cell), grid_map.row_col(origin)
+    parts = [(abs(row - origin_row), "north" if row < origin_row else "south"),
+             (abs(col - origin_col), "west" if col < origin_col else "east")]
+    parts = [(count, word) for count, word in parts if count]
+    if not parts:
+        return "at"
+    if len(parts) == 1:
+        count, word = parts[0]
+        return f"just {word} of" if count == 1 else f"{number_word(count)} cells {word} of"
+    (first, first_word), (second, second_word) = parts
+    cells = "cell" if first == 1 else "cells"
+    return f"{number_word(first)} {cells} {first_word} and {number_word(second)} {second_word} of"
 
 
 def landmark_question_place(context: _Context, state: int, action: Action,

@@ -99,7 +99,8 @@ def test_every_sentence_names_a_state_of_the_route(grid_map, coverage, data):
     preference = data.draw(preferences(grid_map, plans))
     plan = plans[preference.objective]
     route = _route(plan)
-    explanation = explain(plan, preference, coverage)
+    explanation = explain(plan, preference, coverage, verbatim=True)
+    assert explain(plan, preference, coverage).states == explanation.states
     book = phrase_book(plan)
     states = [sentence.state for sentence in explanation.sentences]
     assert len(states) == len(set(states))  # each state once

@@ -86,9 +86,10 @@ def test_landmark_narration(trace, shortest_plan):
                             "slipped sideways into an obstacle and stayed in the corridor.")
     assert sentences[4] == ("The robot tried to turn to follow the corridor towards the "
                             "landmark but slipped sideways along the corridor.")
-    assert sentences[5] == ("The robot turns into the crowded passage three steps from the "
-                            "landmark.")
-    assert sentences[6] == "The robot goes through the crowded passage near the landmark."
+    assert sentences[5] == ("The robot turns into the crowded passage two cells south and one "
+                            "east of the landmark.")
+    assert sentences[6] == ("The robot goes through the crowded passage one cell south and one "
+                            "east of the landmark.")
     assert sentences[7] == ("The robot tried to leave the crowded passage towards the "
                             "destination but slipped backwards through the crowded "
                             "passage.")

@@ -68,7 +68,7 @@ def test_elicitation_asks_each_element_in_order_with_examples(paper_map):
     assert texts(turn)[-1].splitlines()[:4] == [
         "Which part of the route do you want explained?",
         "  1. global: the whole route [default]",
-        '       e.g. "The robot moves east in grid 20." (11 sentences)',
+        '       e.g. "The robot moves east from grid 20 to grid 22." (6 sentences)',
         "  2. segment:start-landmark: from the start to the landmark",
     ]
     turn = say(session, "segment:landmark-destination")  # a choice by name
@@ -158,8 +158,9 @@ def test_soft_conflict_yes_explains_the_same_plan_anew():
     plan = session.plan
     turn = say(session, "yes")
     assert session.plan is plan and len(session.plans) == 1
-    assert texts(turn)[0].startswith("Explanation:\n  1. The robot moves east in grid 20.")
-    assert texts(turn)[0].count("\n") == 9
+    assert texts(turn)[0].startswith("Explanation:\n  1. The robot moves east from grid 20 to "
+                                     "grid 22.")
+    assert texts(turn)[0].count("\n") == 7  # the header and seven sentences (runs told once)
     assert str(session.preference.locality) == "global"
     (record,) = session.updates
     assert (record.conflict.kind, record.confirmed, record.conflict.changed) == (
@@ -186,7 +187,7 @@ def test_hard_conflict_yes_replans_and_explains():
     turn = say(session, "y")
     assert [route(plan) for plan in session.plans] == [SHORTEST_ROUTE, SAFEST_ROUTE]
     assert texts(turn)[0].startswith("I planned the safest route: 20 -> 21 -> 22")
-    assert texts(turn)[1].endswith("11. The robot stops in grid 4.")
+    assert texts(turn)[1].endswith("6. The robot stops in grid 4.")
     assert session.updates[0].plan_index == 1
     answered = session.messages[session.updates[0].message_index]
     assert (answered.role, answered.text, answered.state) == (Role.USER, "y", State.CONFIRM)
@@ -306,8 +307,8 @@ def test_a_region_the_route_never_enters_suggests_regions_it_does():
     assert texts(turn)[0] == (
         "This preference explains nothing about the plan: the shortest route never enters the "
         "region 'alleyways'. Nearest settings that do explain something: "
-        "locality=region:highways (2 sentences); locality=region:packing_line (5 sentences); "
-        "locality=global (7 sentences).")
+        "locality=region:highways (2 sentences); locality=region:packing_line (1 sentence); "
+        "locality=global (2 sentences).")
     turn = say(session, "yes")  # shown anyway: the empty explanation is said, not hidden
     assert texts(turn)[0].startswith("This preference explains nothing about the plan")
     (clash,) = session.updates[0].plan_conflicts
@@ -322,7 +323,7 @@ def test_a_position_off_the_route_suggests_the_nearest_route_cells(paper_map, sh
     assert clash.message == (
         "This preference explains nothing about the plan: grid 15 is not on the shortest route. "
         "Nearest settings that do explain something: locality=position:20 (1 sentence); "
-        "locality=position:21 (1 sentence); locality=global (9 sentences).")
+        "locality=position:21 (1 sentence); locality=global (7 sentences).")
 
 
 def test_a_segment_off_the_new_route_is_said_before_replanning(paper_map):
@@ -332,8 +333,8 @@ def test_a_segment_off_the_new_route_is_said_before_replanning(paper_map):
     assert texts(turn)[0].startswith("This preference explains nothing about the plan: "
                                      "segment:13-8: cell 13 is not on the safest route")
     assert texts(turn)[0].endswith("Nearest settings that do explain something: "
-                                   "locality=segment:12-3 (6 sentences); locality=global "
-                                   "(11 sentences).")
+                                   "locality=segment:12-3 (3 sentences); locality=global "
+                                   "(6 sentences).")
 
 
 def test_a_critical_only_position_that_is_not_critical(paper_map, shortest_plan):

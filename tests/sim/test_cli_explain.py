@@ -40,7 +40,7 @@ def test_explain_json_has_the_plan_and_the_sentences():
 def test_explain_contingency_and_basic():
     contingency = navexplain("explain", "paper", "--coverage", "contingency", "--json")
     sentences = json.loads(contingency.stdout)["sentences"]
-    assert sentences[9] == "(off route) The robot moves south in grid 15."
+    assert "(off route) The robot moves south in grid 15." in sentences
     basic = navexplain("explain", "paper", "--basic")
     assert basic.stdout == ("The robot moves east twice, north twice, east, north, east and "
                             "north, and stops at the destination in grid 4.\n")

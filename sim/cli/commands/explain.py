@@ -16,12 +16,16 @@ HELP = "the explanation sentences of the plan, worded for the preference"
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
-    """``MAP [prefs] [--coverage nominal|contingency] [--basic] [--json]``."""
+    """``MAP [prefs] [--coverage nominal|contingency] [--verbatim] [--basic] [--json]``."""
     add_map_argument(parser)
     add_preference_arguments(parser)
     parser.add_argument("--coverage", default="nominal", choices=("nominal", "contingency"),
                         help="explain the nominal route, or also every state the robot can "
                              "slip into (marked off-route); default: nominal")
+    parser.add_argument("--verbatim", action="store_true",
+                        help="one sentence per state, exactly as the paper's Algorithm 1 "
+                             "prints it (default: a run of states that read the same is told "
+                             "once)")
     parser.add_argument("--basic", action="store_true",
                         help="the study's baseline instead: one statement of the robot's "
                              "actions, without reasoning, not personalized")
@@ -42,11 +46,13 @@ def run(args: argparse.Namespace) -> int:
         print_result(args, document, text)
         return 0
     coverage = Coverage(args.coverage)
-    sentences = explain(plan, preference, coverage).texts()
-    document.update(basic=False, coverage=coverage.value, sentences=sentences)
+    explanation = explain(plan, preference, coverage, verbatim=args.verbatim)
+    sentences = explanation.texts()
+    document.update(basic=False, coverage=coverage.value, verbatim=args.verbatim,
+                    sentences=sentences,
+                    sentence_states=[list(sentence.states) for sentence in explanation.sentences])
     if sentences:
-        text = "\n".join(f"{number}. {sentence}"
-                         for number, sentence in enumerate(sentences, start=1))
+        text = str(explanation)
     else:
         text = (f"Nothing to explain: no state of the {preference.objective.value} plan's "
                 f"{'route' if coverage is Coverage.NOMINAL else 'walk'} matches locality "
