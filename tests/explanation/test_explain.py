@@ -366,7 +366,8 @@ def test_critical_egocentric_gives_the_heading_and_the_skipped_turn():
                                               grid_map=plan.mdp.grid_map))
     assert position.texts()[0].startswith("Heading north")
     # verbatim: Algorithm 1 exactly, no lead
-    assert explain(plan, preference, verbatim=True).texts()[1] == "The robot turns right in grid 86."
+    verbatim = explain(plan, preference, verbatim=True).texts()
+    assert verbatim[1] == "The robot turns right in grid 86."
 
 
 def test_str_of_sentences_and_explanations(shortest_plan):
