@@ -6,6 +6,12 @@ The paper's answer template (section III-D), instantiated with the corpus's word
     the <objective>, while taking a different action <state> cannot guarantee the
     <objective>."
 
+The "cannot guarantee" clause is said only where it is true: where another action is
+equally good (``contrast.tied``: within the solver's error bound, or the same to the two
+decimals shown) the answer says so, with the tie-break that chose the plan's action; for a
+plan that is not optimal (a policy evaluated from outside) a cheaper action is named, with
+by how much.
+
 The numbers come from ``navexplain.explanation.contrast`` (one-step lookahead on the exact policy
 values), rounded to two decimals in the text and exact in ``Answer.details``.
 """
@@ -18,20 +24,14 @@ from navexplain.explanation.contrast import ActionOutcome, action_outcomes, poli
 from navexplain.explanation.corpus import blocker, gerund
 from navexplain.explanation.phrases import PhraseBook
 from navexplain.explanation.preference import Corpus
+from navexplain.explanation.words import join_words
 from navexplain.planning import Action, Plan
 
-__all__ = ["alternative_names", "amount", "cell_details", "contrast_text", "join_words",
-           "number", "numbers_text", "paper_answer", "state_summary"]
+__all__ = ["alternative_names", "amount", "cell_details", "contrast_text", "number",
+           "numbers_text", "paper_answer", "state_summary", "tied_names"]
 
 #: How the plan breaks ties (planning.solver): the first tied move in this order.
 _TIE_RULE = "the plan takes the first of tied moves in the order north, south, east, west"
-
-
-def join_words(words: list[str]) -> str:
-    """Join words as a list in prose: "a", "a and b", "a, b and c"."""
-    if len(words) <= 1:
-        return "".join(words)
-    return ", ".join(words[:-1]) + " and " + words[-1]
 
 
 _EXACT = 1e-6  # this near a whole number, an expectation is one (a certain outcome)
@@ -109,18 +109,29 @@ def _measure(plan: Plan) -> str:
 
 
 def paper_answer(plan: Plan, action_words: str, place_words: str,
-                 asked_place: str | None = None) -> str:
-    """The paper's contrastive answer, exactly (section III-D).
+                 asked_place: str | None = None, tied_names: tuple[str, ...] = (),
+                 cost: float | None = None) -> str:
+    """The paper's contrastive answer, exactly (section III-D), where it is true.
 
     ``asked_place`` words the state after "taking a different action" when the corpus
     asks it differently ("on the way to the lobby" for "towards the lobby"); by default
-    the state is worded the same both times, as in the paper.
+    the state is worded the same both times, as in the paper. ``tied_names`` are the other
+    actions there that are equally good (their gerunds, "moving north"): then no other
+    action "cannot guarantee" the objective, and the answer says they tie instead, at
+    ``cost``, with the tie-break.
     """
     goal = plan.objective.phrase
     asked_place = place_words if asked_place is None else asked_place
     if not plan.optimal:  # a policy evaluated from outside: do not claim optimality
         return (f"The robot {action_words} {place_words}, because it is part of the given "
                 f"robotic plan, which is not optimal for {goal}.")
+    if tied_names:
+        either = "either way" if len(tied_names) == 1 else "each way"
+        shown = f" (an expected cost of {cost:.2f} {either})" if cost is not None else ""
+        verb = "would" if len(tied_names) == 1 else "would each"
+        return (f"The robot {action_words} {place_words}, because it is part of the optimal "
+                f"robotic plan to achieve {goal}; {join_words(list(tied_names))} {verb} be "
+                f"equally good{shown}, and {_TIE_RULE}.")
     return (f"The robot {action_words} {place_words}, because it is part of the optimal "
             f"robotic plan to achieve {goal}, while taking a different action {asked_place} "
             f"cannot guarantee {goal}.")
@@ -142,6 +153,16 @@ def alternative_names(book: PhraseBook, cell: int, corpus: Corpus,
     counts = {words: list(names.values()).count(words) for words in names.values()}
     return {action: f"{words} ({action.word})" if counts[words] > 1 else words
             for action, words in names.items()}
+
+
+def tied_names(plan: Plan, book: PhraseBook, cell: int, corpus: Corpus) -> tuple[str, ...]:
+    """The gerunds of the other actions in ``cell`` that tie with the plan's ("moving north")."""
+    if not plan.optimal or plan.mdp.is_terminal(cell):
+        return ()
+    outcomes = action_outcomes(plan, cell)
+    names = alternative_names(book, cell, corpus, outcomes)
+    return tuple(names[o.action] for o in outcomes
+                 if o.action is not plan.action(cell) and o.is_tied and o.can_reach)
 
 
 def numbers_text(plan: Plan, book: PhraseBook, cell: int, corpus: Corpus) -> str:
@@ -168,9 +189,19 @@ def numbers_text(plan: Plan, book: PhraseBook, cell: int, corpus: Corpus) -> str
     parts.append("Instead, " + "; ".join(clauses) + ".")
     others = [o for o in outcomes if o.action is not planned]
     tied = [names[o.action] for o in others if o.is_tied]
+    cheaper = [o for o in others if o.can_reach and not o.is_tied
+               and o.expected_cost < mine.expected_cost]
+    if cheaper:  # only a plan that is not optimal: say so, and by how much
+        parts.append(" ".join(
+            f"{_sentence_start(names[o.action])} would cost less for {plan.objective.phrase} "
+            f"({_measure(plan)}): {o.expected_cost:.2f} against the plan's "
+            f"{mine.expected_cost:.2f}, {mine.expected_cost - o.expected_cost:.2f} less."
+            for o in sorted(cheaper, key=lambda o: o.expected_cost)))
     if tied:
         parts.append(f"{_sentence_start(join_words(tied))} would cost the same ({_measure(plan)}); "
                      f"{_TIE_RULE}.")
+    elif cheaper:
+        pass
     elif all(o.can_reach for o in others):
         parts.append(f"Every other action still reaches the destination, but at a higher "
                      f"expected cost for {plan.objective.phrase} ({_measure(plan)}) than the "
@@ -199,7 +230,12 @@ def contrast_text(plan: Plan, book: PhraseBook, cell: int, corpus: Corpus,
             f"{names[foil]} would {bump}take {_steps_and_crowd(theirs)} on average to reach "
             f"the destination, against {_steps_and_crowd(mine)} for {names[planned]}")
     if theirs.is_tied:
-        return f"{head}: the same expected cost ({_measure(plan)}); {_TIE_RULE}."
+        return (f"{head}: the same expected cost, {mine.expected_cost:.2f} either way "
+                f"({_measure(plan)}), so the two are equally good; {_TIE_RULE}.")
+    if theirs.expected_cost < mine.expected_cost:  # a plan that is not optimal
+        return (f"{head}: {names[foil]} would in fact cost less, {theirs.expected_cost:.2f} "
+                f"against {mine.expected_cost:.2f} for {plan.objective.phrase} "
+                f"({_measure(plan)}); the plan is not optimal there.")
     return (f"{head}: an expected cost of {theirs.expected_cost:.2f} instead of "
             f"{mine.expected_cost:.2f} for {plan.objective.phrase} ({_measure(plan)}).")
 

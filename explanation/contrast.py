@@ -21,7 +21,29 @@ import numpy as np
 from navexplain.planning import Action, Plan, policy_values
 from navexplain.planning.solver import TIE_TOLERANCE
 
-__all__ = ["ActionOutcome", "action_outcomes", "policy_expectations"]
+__all__ = ["ActionOutcome", "action_outcomes", "policy_expectations", "tied"]
+
+#: Costs are shown to two decimals; two that show alike are told as a tie, never as
+#: "9.60 instead of 9.60".
+SHOWN_DECIMALS = 2
+
+
+def tied(cost: float, reference: float, error_bound: float = 0.0) -> bool:
+    """Whether two expected costs are equally good as far as the plan can tell.
+
+    They tie when they differ by at most the solver's tie tolerance or twice its
+    certified relative error bound (each value may be off by ``error_bound``), relative to
+    ``max(1, |reference|)``, or when they show the same to ``SHOWN_DECIMALS`` decimals.
+
+    Example:
+        >>> tied(9.600004, 9.6), tied(9.61, 9.6), tied(2.0, 2.0 + 1e-12)
+        (True, False, True)
+    """
+    if not (np.isfinite(cost) and np.isfinite(reference)):
+        return bool(cost == reference)
+    bound = max(TIE_TOLERANCE, 2.0 * error_bound) * max(1.0, abs(reference))
+    return bool(abs(cost - reference) <= bound
+                or f"{cost:.{SHOWN_DECIMALS}f}" == f"{reference:.{SHOWN_DECIMALS}f}")
 
 
 class ActionOutcome(NamedTuple):
@@ -34,7 +56,7 @@ class ActionOutcome(NamedTuple):
         expected_cost: ``expected_steps + w * expected_crowded`` (the plan's Q-value).
         can_reach: whether the destination is still reached with probability 1.
         blocked: whether the intended move runs into an obstacle or the map's edge.
-        is_tied: whether its expected cost ties with the plan's action (within tolerance).
+        is_tied: whether its expected cost ties with the plan's action (``tied``).
     """
 
     action: Action
@@ -92,8 +114,7 @@ def action_outcomes(plan: Plan, cell: int) -> tuple[ActionOutcome, ...]:
         costs[action] = cost
         outcomes.append((action, float(steps), float(crowded), float(cost)))
     best = costs.get(planned, min(costs.values()))
-    tolerance = TIE_TOLERANCE * max(1.0, abs(best)) if np.isfinite(best) else 0.0
     return tuple(
         ActionOutcome(action, steps, crowded, cost, bool(np.isfinite(cost)),
-                      mdp.move(cell, action) == cell, bool(abs(cost - best) <= tolerance))
+                      mdp.move(cell, action) == cell, tied(cost, best, plan.error_bound))
         for action, steps, crowded, cost in outcomes)

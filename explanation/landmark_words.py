@@ -317,6 +317,9 @@ def landmark_question_place(context: _Context, state: int, action: Action,
         name = context.grid_map.place_name(state)
         if name is not None:
             return f"{place_preposition(name)} {name}"
+        if off_route and state in context.nearest_place:  # "just north of the start"
+            nearest, _, place_cell = context.nearest_place[state]
+            return f"{offset_words(context.grid_map, place_cell, state)} {nearest}"
         target = context.plan.mdp.move(state, action)
         return f"next to {context.grid_map.place_name(target)}"
     return place

@@ -16,13 +16,11 @@ import re
 from navexplain.explanation.corpus import RouteContext, base_form, find_corpus, route_context
 from navexplain.explanation.explain import Coverage, WalkStep, walk
 from navexplain.explanation.preference import Corpus
+from navexplain.explanation.words import cell_id, strip_article
 from navexplain.planning import Action, Plan
 
 __all__ = ["PhraseBook", "normalize", "phrase_book"]
 
-# ASCII digits (``\d`` also takes "²", which ``int`` refuses), at most 18: a longer id is off
-# every map, and ``int`` refuses more than 4300 digits.
-_CELL = re.compile(r"^(?:(?:in|at|from|on|into) )?(?:the )?(?:grid|cell|state)? ?#?([0-9]{1,18})$")
 _PREPOSITIONS = ("in ", "at ", "from ", "into ")
 _VOCABULARIES = tuple(find_corpus(corpus) for corpus in Corpus)
 
@@ -41,13 +39,28 @@ def _place_key(text: str) -> str:
         if text.startswith(preposition):
             text = text[len(preposition):]
             break
-    return text[4:] if text.startswith("the ") else text
+    return strip_article(text)
 
 
 def _add_place(index: dict[str, list[int]], phrase: str, cell: int) -> None:
     cells = index.setdefault(_place_key(phrase), [])
     if cell not in cells:
         cells.append(cell)
+
+
+#: What a person types for a move relative to the robot's heading (any corpus).
+_RELATIVE_PHRASES = {
+    "left": {"left", "go left", "turn left", "move left", "take a left", "head left",
+             "veer left", "bear left", "turn to the left", "go to the left"},
+    "right": {"right", "go right", "turn right", "move right", "take a right", "head right",
+              "veer right", "bear right", "turn to the right", "go to the right"},
+    "straight": {"straight", "go straight", "straight on", "go straight on", "ahead",
+                 "go ahead", "straight ahead", "go straight ahead", "forward", "forwards",
+                 "go forward", "move forward", "keep going", "carry on", "continue",
+                 "keep straight", "move straight", "move ahead"},
+    "back": {"back", "go back", "turn back", "turn around", "turn round", "reverse",
+             "go backwards", "move back", "u-turn", "make a u-turn", "about turn"},
+}
 
 
 class PhraseBook:
@@ -108,9 +121,9 @@ class PhraseBook:
         off the map (the caller says so); other phrases name the free cells worded so.
         """
         text = normalize(phrase)
-        match = _CELL.match(text)
-        if match:
-            return [int(match[1])]
+        cell = cell_id(text)
+        if cell is not None:
+            return [cell]
         return list(self._places.get(_place_key(text), []))
 
     def heading(self, cell: int) -> Action | None:
@@ -151,10 +164,17 @@ class PhraseBook:
         phrases = {base_form(vocabulary.action_words(self.context, cell, action, heading))
                    for vocabulary in _VOCABULARIES for heading in (self.heading(cell), None)}
         if action is Action.STOP:
-            return phrases | {"stop", "stop there", "halt"}
+            return phrases | {"stop", "stop there", "halt", "wait", "stay"}
         word = action.word
-        return phrases | {word, f"move {word}", f"go {word}", f"head {word}",
-                          f"move {word}ward", f"go {word}ward", f"set off {word}"}
+        phrases |= {word, f"move {word}", f"go {word}", f"head {word}", f"turn {word}",
+                    f"move {word}ward", f"go {word}ward", f"set off {word}",
+                    f"{word}ward", f"{word}wards", f"drive {word}", f"travel {word}"}
+        heading = self.heading(cell)
+        if heading is not None and heading is not Action.STOP:
+            relative = {heading: "straight", heading.left: "left", heading.right: "right",
+                        heading.back: "back"}[action]
+            phrases |= _RELATIVE_PHRASES[relative]
+        return phrases
 
     def is_action_phrase(self, phrase: str) -> bool:
         """Whether ``phrase`` names an action in at least one state the walk reaches."""

@@ -22,6 +22,7 @@ from dataclasses import dataclass
 from dataclasses import replace as _replace_fields
 
 from navexplain.explanation.errors import PreferenceError, quoted, shortened, suggestion
+from navexplain.explanation.words import OFF_EVERY_MAP, cell_id, strip_article
 from navexplain.planning import GridMap, Objective
 
 __all__ = ["Corpus", "Locality", "LocalityKind", "Preference", "Specificity", "resolve_place"]
@@ -76,15 +77,7 @@ def _place_words(grid_map: GridMap) -> dict[str, int]:
 
 
 def _without_article(text: str) -> str:
-    text = " ".join(text.strip().lower().split())
-    return text[4:] if text.startswith("the ") else text
-
-
-#: A cell id as written: ASCII digits only (``str.isdigit`` also takes "²", which ``int``
-#: refuses).
-_CELL_ID = re.compile(r"[0-9]+")
-#: More digits than any map's cell id has (and ``int`` refuses more than 4300).
-_MAX_CELL_DIGITS = 18
+    return strip_article(" ".join(text.strip().lower().split()))
 
 
 def resolve_place(text: str, grid_map: GridMap) -> int:
@@ -95,13 +88,11 @@ def resolve_place(text: str, grid_map: GridMap) -> int:
             place names the map has.
     """
     word = _without_article(text)
-    if word.startswith("grid "):
-        word = word[5:].strip()
-    if _CELL_ID.fullmatch(word):
-        if len(word.lstrip("0")) > _MAX_CELL_DIGITS:  # off every map, and too long for int()
+    cell = cell_id(word)
+    if cell is not None:
+        if cell == OFF_EVERY_MAP:  # too long for any map (and for int())
             raise PreferenceError(f"cell {shortened(word, 20)} is not on the map (cells 0 to "
                                   f"{grid_map.num_cells - 1})")
-        cell = int(word)
         if not grid_map.contains(cell):
             raise PreferenceError(f"cell {cell} is not on the map (cells 0 to "
                                   f"{grid_map.num_cells - 1})")

@@ -2,23 +2,14 @@
 
 from __future__ import annotations
 
-from navexplain.explanation.answers import amount, join_words, number
+from navexplain.explanation.answers import amount, number
 from navexplain.explanation.contrast import policy_expectations
 from navexplain.explanation.corpus import route_context
 from navexplain.explanation.explain import Coverage, walk
+from navexplain.explanation.words import cells_text
 from navexplain.planning import CellKind, GridMDP, Plan, UnreachableDestinationError, solve
 
 __all__ = ["blocked_answer"]
-
-
-_LISTED_CELLS = 6  # longer stretches of route are summarised by their ends
-
-
-def _grids(cells: list[int]) -> str:
-    """Cells in prose: "grid 13", "grids 13, 8 and 9", "16 cells, from grid 125 to grid 12"."""
-    if len(cells) > _LISTED_CELLS:
-        return f"{len(cells)} cells, from grid {cells[0]} to grid {cells[-1]}"
-    return ("grid " if len(cells) == 1 else "grids ") + join_words([str(c) for c in cells])
 
 
 def _averages(steps: float, crowded: float, new_steps: float, new_crowded: float) -> str:
@@ -80,9 +71,9 @@ def blocked_answer(plan: Plan, cell: int) -> tuple[str, dict]:
                 f"longer slip into grid {cell}.", details)
     dropped = [c for c in old_route if c not in new_route]
     added = [c for c in new_route if c not in old_route]
-    change = f"the robot would no longer pass through {_grids(dropped)}"
+    change = f"the robot would no longer pass through {cells_text(dropped)}"
     if added:
-        change += f", and would go through {_grids(added)} instead"
+        change += f", and would go through {cells_text(added)} instead"
     old_length, new_length = len(old_route) - 1, len(new_route) - 1
     length = (f"still {new_length} steps" if new_length == old_length
               else f"{new_length} steps instead of {old_length}")

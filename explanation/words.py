@@ -5,15 +5,21 @@
 * ``number_word``: counts in words ("three", "twenty-four");
 * ``strip_article``: "the start" -> "start";
 * ``join_words``: "a, b and c";
+* ``cell_id``: the id a phrase writes ("in grid 12", "cell #12", "12"), by the map
+  format's ``CELL_ID_LIKE``;
 * ``cells_text``: cells in prose ("grid 13", "grids 13, 8 and 9", "16 cells, from grid 125
   to grid 12").
 """
 
 from __future__ import annotations
 
+import re
 from collections.abc import Sequence
 
-__all__ = ["cells_text", "join_words", "number_word", "robot_sentence", "strip_article"]
+from navexplain.planning.grid import CELL_ID_LIKE
+
+__all__ = ["cell_id", "cells_text", "join_words", "number_word", "robot_sentence",
+           "strip_article"]
 
 _UNITS = ("zero", "one", "two", "three", "four", "five", "six", "seven", "eight", "nine",
           "ten", "eleven", "twelve", "thirteen", "fourteen", "fifteen", "sixteen",
@@ -58,6 +64,30 @@ def number_word(count: int) -> str:
 def strip_article(name: str) -> str:
     """A name without its leading "the ": "the start" -> "start" (any other name as it is)."""
     return name[4:] if name.lower().startswith("the ") else name
+
+
+_PREPOSITION = re.compile(r"^(?:in|at|from|on|into|to|through|after|past|of)\s+", re.IGNORECASE)
+#: More digits than any map's cell id has (and ``int`` refuses more than 4300).
+_MAX_CELL_DIGITS = 18
+#: The id given for a number too long for any map: off every map, so said as such.
+OFF_EVERY_MAP = 10 ** _MAX_CELL_DIGITS
+
+
+def cell_id(text: str) -> int | None:
+    """The cell id ``text`` writes ("grid 12", "in cell #12", "the 12", "12"), or None.
+
+    ASCII digits only ("²" is no id); a number longer than any map's ids is
+    ``OFF_EVERY_MAP``, which the caller reports as off the map.
+
+    Example:
+        >>> [cell_id(text) for text in ("in grid 12", "Cell #7", "12", "the landmark")]
+        [12, 7, 12, None]
+    """
+    text = _PREPOSITION.sub("", " ".join(text.split()))
+    if not CELL_ID_LIKE.fullmatch(text):
+        return None
+    digits = re.search(r"[0-9]+", text)[0].lstrip("0") or "0"  # type: ignore[index]
+    return OFF_EVERY_MAP if len(digits) > _MAX_CELL_DIGITS else int(digits)
 
 
 def join_words(words: Sequence[str]) -> str:

@@ -59,7 +59,7 @@ def test_answer_numbers_follow(shortest_plan):
 @pytest.mark.parametrize("objective", list(Objective))
 def test_answer_numbers_are_the_q_values(paper_mdp, objective):
     plan = solve(paper_mdp, objective)
-    route_cells = [s.state for s in explain(plan, Preference(objective)).sentences][:-1]
+    route_cells = list(explain(plan, Preference(objective)).states)[:-1]
     for cell in route_cells:
         result = answer(f"why does the robot {plan.action(cell).word} rather than take a "
                         f"different action in grid {cell}", plan, Preference(objective))
@@ -156,8 +156,8 @@ def test_what(shortest_plan):
                              "0.41 crowded entries on average to reach the destination.")
     off_route = answer("what does the robot do in grid 15", shortest_plan,
                        Preference(corpus=Corpus.LANDMARK))
-    assert off_route.text.startswith("The robot moves to the start from the corridor. It is "
-                                     "off the nominal route: the robot gets there only by "
+    assert off_route.text.startswith("The robot moves to the start from just north of it. It "
+                                     "is off the nominal route: the robot gets there only by "
                                      "slipping.")
     obstacle = answer("What does the robot do in grid 7?", shortest_plan, Preference())
     assert obstacle.text == "Grid 7 is an obstacle: the robot never stands there."
@@ -210,37 +210,40 @@ def test_what_if_blocked(shortest_plan, safest_plan):
 
 
 @pytest.mark.parametrize(("question", "message"), [
-    ("How are you?", r"cannot read the question 'How are you\?'; questions look like: Why does "
-                     r"the robot move east rather than take a different action in grid 12\?"),
+    ("How are you?", r"understood a how-question; missing one the robot can answer .*; e\.g\. "
+                     r"'How long will it take\?'"),
     ("Why does the robot fly rather than take a different action in grid 12?",
-     r"'fly' is not an action of the robot"),
+     r"missing an action of the robot \('fly' is none\)"),
     ("Why does the robot move east rather than take a different action in the kitchen?",
-     r"no state is called 'in the kitchen'"),
-    ("When does the robot dance?", r"'dance' is not an action of the robot"),
-    ("What if the corridor were blocked?", r"'the corridor' names \d+ states; name one"),
+     r"missing a place called 'in the kitchen'"),
+    ("When does the robot dance?", r"missing an action of the robot \('dance' is none\)"),
+    ("What if the corridor were blocked?", r"'the corridor' names \d+ states; missing one "
+                                           r"state; e\.g\. 'What if grid \d+ were blocked\?'"),
     ("What does the robot do in grid 99?", r"grid 99 is not on the map \(cells 0 to 24\)"),
     ("Why does the robot move east rather than east in grid 12?",
-     r"'east' is what the robot does in grid 12"),
+     r"missing an alternative \('east' is what the robot does there\)"),
 ])
 def test_questions_that_cannot_be_answered(shortest_plan, question, message):
     with pytest.raises(QuestionError, match=message):
         answer(question, shortest_plan, Preference())
 
 
-def test_questions_lists_one_per_sentence_then_other_kinds(shortest_plan):
+def test_questions_lists_each_kind_once(shortest_plan):
     preference = Preference.parse(locality="segment:landmark-destination")
     listed = questions(shortest_plan, preference)
     assert listed == [
         "Why does the robot move east rather than take a different action in grid 12?",
-        "Why does the robot move north rather than take a different action in grid 13?",
-        "Why does the robot move east rather than take a different action in grid 8?",
-        "Why does the robot move north rather than take a different action in grid 9?",
-        "Why does the robot stop rather than take a different action in grid 4?",
         "Why does the robot move east rather than west in grid 12?",
-        "When does the robot move east?",
-        "What does the robot do in grid 15?",
+        "Why does the robot go through grid 13?",
+        "Where does the robot go after grid 20?",
         "What if grid 9 were blocked?",
+        "How long will it take?",
+        "How likely is the robot to arrive within 10 steps?",
+        "How many crowded cells does the robot enter?",
+        "When does the robot move east?",
     ]
+    kinds = [answer(question, shortest_plan, preference).kind for question in listed]
+    assert len(set(kinds)) == len(kinds)  # one example per kind
 
 
 _CASES = [(name, objective, corpus) for name in bundled_map_names()
@@ -252,21 +255,19 @@ _CASES = [(name, objective, corpus) for name in bundled_map_names()
 def test_every_listed_question_is_answered(name, objective, corpus):
     plan = solve(GridMDP(load_map(name)), objective)
     preference = Preference(objective, corpus=corpus)
-    sentences = explain(plan, preference).sentences
+    sentences = explain(plan, preference, verbatim=True).sentences
     listed = questions(plan, preference)
     book = phrase_book(plan)
     for sentence in sentences:
         question = (f"Why does the robot {base_form(sentence.action_words)} rather than take a "
                     f"different action {book.question_place(sentence.state, corpus)}?")
-        assert question in listed
         result = answer(question, plan, preference)
         assert result.kind is QuestionKind.WHY
-        assert result.text.startswith(f"The robot {sentence.action_words} "
-                                      f"{sentence.place_words}, because it is part of the "
-                                      "optimal robotic plan")
+        assert f"The robot {sentence.action_words} {sentence.place_words}, because it is part " \
+            "of the optimal robotic plan" in result.text
         assert sentence.state in [s["cell"] for s in result.details["states"]]
     others = [question for question in listed if "take a different action" not in question]
-    assert len(others) >= 3
+    assert len(others) >= 5
     for question in others:
         result = answer(question, plan, preference)
         assert result.kind is not QuestionKind.WHY
@@ -285,23 +286,23 @@ def test_what_if_a_cell_the_plan_never_reaches(paper_map):
 def test_listed_questions_read_naturally_in_every_corpus():
     plan = solve(GridMDP(load_map("office")), Objective.SAFEST)
     landmark = questions(plan, Preference(Objective.SAFEST, corpus=Corpus.LANDMARK))
-    assert ("Why does the robot keep to the highway rather than take a different action on "
-            "the way to the north-east stairwell?") in landmark
-    assert ("Why does the robot keep to the highway rather than take a different action "
-            "three steps from the north-east stairwell?") in landmark
-    assert ("Why does the robot move to the boardroom rather than take a different action "
-            "next to the boardroom?") in landmark
+    assert landmark[:2] == [
+        "Why does the robot turn to follow the highway rather than take a different action on "
+        "the way to the north-east stairwell?",
+        "Why does the robot turn to follow the highway rather than turn back along the highway "
+        "on the way to the north-east stairwell?"]
     assert "When does the robot turn to follow the highway?" in landmark
     assert not any(f"different action {word} " in question for question in landmark
                    for word in ("towards", "from", "past"))
     egocentric = questions(plan, Preference(Objective.SAFEST, corpus=Corpus.EGOCENTRIC))
-    assert egocentric[0] == ("Why does the robot set off east rather than take a different "
-                             "action in grid 76?")
+    assert egocentric[0] == ("Why does the robot turn left rather than take a different "
+                             "action in grid 80?")
     assert "Why does the robot turn left rather than turn around in grid 80?" in egocentric
     assert "When does the robot turn left?" in egocentric
     assert not any("from grid" in question for question in egocentric)
     concrete = questions(plan, Preference(Objective.SAFEST))
     assert "Why does the robot move north rather than west in grid 80?" in concrete
+    assert "Why does the robot take the long way?" in concrete  # the safest is not shortest
     assert answer("When does the robot move north?", plan, Preference()).text == (
         "The robot moves north in grids 80, 71, 62, 53, 44, 35, 26 and 17.")
 
@@ -344,25 +345,23 @@ def test_what_if_without_crowds_says_no_crowded_entries():
 def test_a_straight_route_asks_about_going_straight():
     plan = solve(GridMDP(load_map("office")), Objective.SHORTEST)
     listed = questions(plan, Preference(corpus=Corpus.EGOCENTRIC))
-    assert listed[-4:-2] == ["Why does the robot go straight rather than turn around in grid 67?",
-                             "When does the robot go straight?"]
-    assert answer(listed[-3], plan, Preference(corpus=Corpus.EGOCENTRIC)).text == (
+    assert listed[1] == "Why does the robot go straight rather than turn around in grid 67?"
+    assert listed[-1] == "When does the robot go straight?"
+    assert answer(listed[-1], plan, Preference(corpus=Corpus.EGOCENTRIC)).text == (
         "The robot goes straight in grids 67, 58, 49, 40, 31, 22 and 13.")
 
 
 def test_landmark_questions_on_the_paper_map(shortest_plan):
     preference = Preference(corpus=Corpus.LANDMARK)
     listed = questions(shortest_plan, preference)
-    assert listed[-4:] == [
-        "Why does the robot turn to follow the corridor rather than keep to the corridor on "
-        "the way to the landmark?",
-        "When does the robot turn to follow the corridor?",
-        "What does the robot do next to the start?",  # grid 15, the only state worded so
-        "What if grid 9 were blocked?",
-    ]
-    assert answer(listed[-2], shortest_plan, preference).details["states"][0]["cell"] == 15
-    why_not = answer(listed[-4], shortest_plan, preference)
+    assert listed[1] == ("Why does the robot turn to follow the corridor rather than keep to the "
+                         "corridor on the way to the landmark?")
+    assert listed[-1] == "When does the robot turn to follow the corridor?"
+    why_not = answer(listed[1], shortest_plan, preference)
     assert why_not.details["cell"] == 22
     assert why_not.text.startswith("The robot turns to follow the corridor towards the landmark "
                                    "rather than keeping to the corridor, because keeping to the "
                                    "corridor would take 8.12 steps")
+    off_route = answer("What does the robot do just north of the start?", shortest_plan,
+                       preference)
+    assert off_route.details["states"][0]["cell"] == 15
