@@ -37,6 +37,7 @@ from dataclasses import dataclass, field
 
 from navexplain.explanation.errors import QuestionError, quoted
 from navexplain.explanation.phrases import PhraseBook
+from navexplain.explanation.words import OFF_EVERY_MAP
 
 __all__ = ["Query", "QuestionKind", "parse", "refusal", "tokens"]
 
@@ -349,6 +350,9 @@ def _split_place(words: list[str], book: PhraseBook,
 
 def _checked(book: PhraseBook, cells: list[int], place: str) -> list[int]:
     grid_map = book.plan.mdp.grid_map
+    if cells[0] >= OFF_EVERY_MAP:
+        raise QuestionError(f"{quoted(place, 30)} is not on the map (cells 0 to "
+                            f"{grid_map.num_cells - 1})")
     if not grid_map.contains(cells[0]):
         raise QuestionError(f"grid {cells[0]} is not on the map (cells 0 to "
                             f"{grid_map.num_cells - 1}); e.g. 'What does the robot do in grid "

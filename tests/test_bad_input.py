@@ -141,17 +141,17 @@ PREFERENCE_CASES = [
 ]
 
 QUESTION_CASES = [
-    Case("question-empty", ("ask", "paper", ""), ("cannot read the question ''",)),
+    Case("question-empty", ("ask", "paper", ""), ("cannot answer ''", "e.g. 'Why")),
     Case("question-garbage", ("ask", "paper", "asdkjh qwe"),
-         ("cannot read the question 'asdkjh qwe'", "questions look like")),
+         ("cannot answer 'asdkjh qwe': understood no question word", "e.g. 'Why")),
     Case("question-off-map", ("ask", "paper", "What does the robot do in grid 999?"),
          ("grid 999 is not on the map (cells 0 to 24)",)),
     Case("question-5000-digits", ("ask", "paper", f"What if grid {'9' * 5000} were blocked?"),
-         ("no state is called", "...")),
+         ("is not on the map (cells 0 to 24)", "...")),
     Case("question-unknown-action", ("ask", "paper", "When does the robot move up?"),
-         ("'move up' is not an action of the robot",)),
+         ("missing an action of the robot ('move up' is none)",)),
     Case("question-pasted-page", ("ask", "paper", "why " * 3000),
-         ("cannot read the question 'why why", "...")),
+         ("cannot answer 'why why", "...")),
 ]
 
 
@@ -194,8 +194,8 @@ SESSION_CASES = [
                                                     "unknown objective 'fast'",),
          _session('"map": "paper", "steps": [{"update": {"objective": "fast"}, '
                   '"confirm": "yes"}]')),
-    Case("session-bad-question", ("run", "s.json"), ("s.json: steps[0].ask: cannot read the "
-                                                     "question 'blah'",),
+    Case("session-bad-question", ("run", "s.json"), ("s.json: steps[0].ask: cannot answer "
+                                                     "'blah'",),
          _session('"map": "paper", "steps": [{"ask": "blah"}, {"finish": true}]'), plays=True),
     Case("session-missing-map-file", ("run", "s.json"), ("s.json: map: no map file or bundled "
                                                          "map named 'nowhere'",),
@@ -362,7 +362,8 @@ def test_an_unreadable_map_file_is_one_line():
 
 @pytest.mark.parametrize(("layout", "arguments", "expected"), [
     (("S . . . D",), ("explain", "--corpus", "egocentric"),
-     "1. The robot sets off east from grid 0.\n2. The robot goes straight in grid 1.\n"),
+     "1. The robot sets off east from grid 0.\n2. The robot goes straight from grid 1 to grid "
+     "4.\n"),
     (("S", ".", "D"), ("plan",), "route: 0S 1S 2stop\n"),
     (("S . x . D",), ("explain", "--specificity", "critical", "--corpus", "landmark"),
      "1. The robot moves along the corridor in the start.\n"),

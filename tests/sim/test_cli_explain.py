@@ -81,7 +81,7 @@ def test_ask_json():
     (("explain", "paper", "--objective", "safest", "--locality", "segment:13-destination"),
      "navexplain: error: segment:13-destination: cell 13 is not on the safest route;"),
     (("ask", "paper", "How are you?"),
-     "navexplain: error: cannot read the question 'How are you?'; questions look like:"),
+     "navexplain: error: cannot answer 'How are you?': understood a how-question; missing"),
     (("ask", "paper", "What does the robot do in grid 99?"),
      "navexplain: error: grid 99 is not on the map (cells 0 to 24)"),
 ])
