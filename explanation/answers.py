@@ -26,12 +26,30 @@ from navexplain.explanation.phrases import PhraseBook
 from navexplain.explanation.preference import Corpus
 from navexplain.explanation.words import join_words
 from navexplain.planning import Action, Plan
+from navexplain.planning.solver import TIE_TOLERANCE
 
 __all__ = ["alternative_names", "amount", "cell_details", "contrast_text", "number",
-           "numbers_text", "paper_answer", "state_summary", "tied_names"]
+           "numbers_text", "paper_answer", "state_summary", "tie_break", "tied_names",
+           "why_answer"]
 
 #: How the plan breaks ties (planning.solver): the first tied move in this order.
 _TIE_RULE = "the plan takes the first of tied moves in the order north, south, east, west"
+
+
+def tie_break(plan: Plan, cost: float, reference: float) -> str:
+    """Why the plan took its move over one that ties with it (``contrast.tied``).
+
+    A tie to the solver's own tolerance is broken by its fixed order; a difference within
+    the values' error bound, or too small to show, is said as such, with its size.
+    """
+    delta = abs(cost - reference)
+    scale = max(1.0, abs(reference))
+    if delta <= TIE_TOLERANCE * scale:
+        return _TIE_RULE
+    if delta <= 2.0 * plan.error_bound * scale:
+        return (f"they differ by {delta:.1e}, within the solver's error bound, so neither is "
+                "known to be better")
+    return f"the plan's move is ahead by only {delta:.1e}, too little to show"
 
 
 _EXACT = 1e-6  # this near a whole number, an expectation is one (a certain outcome)
@@ -110,7 +128,7 @@ def _measure(plan: Plan) -> str:
 
 def paper_answer(plan: Plan, action_words: str, place_words: str,
                  asked_place: str | None = None, tied_names: tuple[str, ...] = (),
-                 cost: float | None = None) -> str:
+                 cost: float | None = None, broken_by: str = _TIE_RULE) -> str:
     """The paper's contrastive answer, exactly (section III-D), where it is true.
 
     ``asked_place`` words the state after "taking a different action" when the corpus
@@ -118,7 +136,7 @@ def paper_answer(plan: Plan, action_words: str, place_words: str,
     the state is worded the same both times, as in the paper. ``tied_names`` are the other
     actions there that are equally good (their gerunds, "moving north"): then no other
     action "cannot guarantee" the objective, and the answer says they tie instead, at
-    ``cost``, with the tie-break.
+    ``cost``, with the tie-break ``broken_by`` (see ``tie_break``).
     """
     goal = plan.objective.phrase
     asked_place = place_words if asked_place is None else asked_place
@@ -131,7 +149,7 @@ def paper_answer(plan: Plan, action_words: str, place_words: str,
         verb = "would" if len(tied_names) == 1 else "would each"
         return (f"The robot {action_words} {place_words}, because it is part of the optimal "
                 f"robotic plan to achieve {goal}; {join_words(list(tied_names))} {verb} be "
-                f"equally good{shown}, and {_TIE_RULE}.")
+                f"equally good{shown}, and {broken_by}.")
     return (f"The robot {action_words} {place_words}, because it is part of the optimal "
             f"robotic plan to achieve {goal}, while taking a different action {asked_place} "
             f"cannot guarantee {goal}.")
@@ -157,12 +175,29 @@ def alternative_names(book: PhraseBook, cell: int, corpus: Corpus,
 
 def tied_names(plan: Plan, book: PhraseBook, cell: int, corpus: Corpus) -> tuple[str, ...]:
     """The gerunds of the other actions in ``cell`` that tie with the plan's ("moving north")."""
+    return tuple(name for name, _ in _tied(plan, book, cell, corpus))
+
+
+def _tied(plan: Plan, book: PhraseBook, cell: int,
+          corpus: Corpus) -> list[tuple[str, ActionOutcome]]:
     if not plan.optimal or plan.mdp.is_terminal(cell):
-        return ()
+        return []
     outcomes = action_outcomes(plan, cell)
     names = alternative_names(book, cell, corpus, outcomes)
-    return tuple(names[o.action] for o in outcomes
-                 if o.action is not plan.action(cell) and o.is_tied and o.can_reach)
+    return [(names[o.action], o) for o in outcomes
+            if o.action is not plan.action(cell) and o.is_tied and o.can_reach]
+
+
+def why_answer(plan: Plan, book: PhraseBook, cell: int, corpus: Corpus) -> str:
+    """The paper's answer about the plan's action in ``cell``, or the tie where one is."""
+    tied = _tied(plan, book, cell, corpus)
+    mine = next(o for o in action_outcomes(plan, cell) if o.action is plan.action(cell))
+    broken_by = tie_break(plan, tied[0][1].expected_cost, mine.expected_cost) if tied \
+        else _TIE_RULE
+    return paper_answer(plan, *book.words(cell, corpus),
+                        asked_place=book.question_place(cell, corpus),
+                        tied_names=tuple(name for name, _ in tied),
+                        cost=mine.expected_cost, broken_by=broken_by)
 
 
 def numbers_text(plan: Plan, book: PhraseBook, cell: int, corpus: Corpus) -> str:
@@ -198,8 +233,9 @@ def numbers_text(plan: Plan, book: PhraseBook, cell: int, corpus: Corpus) -> str
             f"{mine.expected_cost:.2f}, {mine.expected_cost - o.expected_cost:.2f} less."
             for o in sorted(cheaper, key=lambda o: o.expected_cost)))
     if tied:
+        first = next(o for o in others if o.is_tied)
         parts.append(f"{_sentence_start(join_words(tied))} would cost the same ({_measure(plan)}); "
-                     f"{_TIE_RULE}.")
+                     f"{tie_break(plan, first.expected_cost, mine.expected_cost)}.")
     elif cheaper:
         pass
     elif all(o.can_reach for o in others):
@@ -231,7 +267,8 @@ def contrast_text(plan: Plan, book: PhraseBook, cell: int, corpus: Corpus,
             f"the destination, against {_steps_and_crowd(mine)} for {names[planned]}")
     if theirs.is_tied:
         return (f"{head}: the same expected cost, {mine.expected_cost:.2f} either way "
-                f"({_measure(plan)}), so the two are equally good; {_TIE_RULE}.")
+                f"({_measure(plan)}), so the two are equally good; "
+                f"{tie_break(plan, theirs.expected_cost, mine.expected_cost)}.")
     if theirs.expected_cost < mine.expected_cost:  # a plan that is not optimal
         return (f"{head}: {names[foil]} would in fact cost less, {theirs.expected_cost:.2f} "
                 f"against {mine.expected_cost:.2f} for {plan.objective.phrase} "

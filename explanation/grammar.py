@@ -307,9 +307,10 @@ def _action_foil_place(words: list[str], book: PhraseBook,
 def _is_different(words: list[str]) -> bool:
     """Whether the words are the paper's foil: "take a different action", "something else"."""
     text = " ".join(words)
-    return bool(re.fullmatch(r"(?:(?:take|taking|do|doing) )?(?:a |any |another |some )?"
-                             r"(?:different|other|another|else)? ?(?:actions?|move|thing)"
-                             r"|(?:something|anything) else|otherwise", text))
+    return bool(re.fullmatch(r"(?:(?:take|taking|do|doing|make|making) )?"
+                             r"(?:(?:a |any |another |some )?(?:different|other|another|else)? ?"
+                             r"(?:actions?|moves?|thing)|(?:something|anything) else|otherwise)",
+                             text))
 
 
 _PREPOSITIONS = {"in", "at", "on", "from", "into", "near", "by", "around", "next", "to"}

@@ -37,9 +37,9 @@ from navexplain.explanation.answers import (
     cell_details,
     contrast_text,
     numbers_text,
-    paper_answer,
     state_summary,
     tied_names,
+    why_answer,
 )
 from navexplain.explanation.contrast import action_outcomes, tied
 from navexplain.explanation.corpus import base_form, third_person
@@ -204,11 +204,7 @@ def _why(asked: _Asked) -> Answer:
                       f"it {action_words} there. ")
     texts, numbers = [], []
     for cell in matching[:_MAX_STATES]:
-        mine = _outcome(plan, cell, plan.action(cell))
-        template = paper_answer(plan, *book.words(cell, corpus),
-                                asked_place=book.question_place(cell, corpus),
-                                tied_names=tied_names(plan, book, cell, corpus),
-                                cost=mine.expected_cost)
+        template = why_answer(plan, book, cell, corpus)
         if template not in texts:
             texts.append(template)
         numbers_words = numbers_text(plan, book, cell, corpus)

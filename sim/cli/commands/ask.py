@@ -16,7 +16,7 @@ HELP = "answer one question about the plan, e.g. \"What if grid 13 were blocked?
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
-    """``MAP [prefs] "QUESTION" [--json]``."""
+    """``MAP [prefs] "QUESTION" [--json]`` (JSON: the answer's text and its structure)."""
     add_map_argument(parser)
     add_preference_arguments(parser)
     parser.add_argument("question", metavar="QUESTION",
@@ -31,8 +31,9 @@ def run(args: argparse.Namespace) -> int:
 
     preference, plan = preference_and_plan(args)
     result = answer(args.question, plan, preference)
+    structure = result.to_dict()
     document = {"map": plan.mdp.grid_map.name, "question": args.question,
-                "preference": preference.to_dict(), "answer": result.text,
-                "kind": result.kind.value, "details": result.details}
+                "preference": preference.to_dict(), "answer": structure.pop("text"),
+                **structure}
     print_result(args, document, result.text)
     return 0
