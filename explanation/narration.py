@@ -1,7 +1,10 @@
 """Narration of an executed run, worded in the user's preference, slips told truthfully.
 
 One sentence per executed step, in the corpus of the preference, for the steps whose cell
-the preference's locality and specificity select (``find_states``); None for the others.
+the preference's locality and specificity select (``find_states``); None for the others,
+except that a slip out of a segment, region or position is followed to the step that
+brings the robot back ("The robot came back into the segment in grid 12."), so no change
+of where the robot is goes untold between two told steps.
 
 * a step that went as intended reads like an explanation sentence: "The robot moves east
   in grid 12."; the final stop: "The robot stops in grid 4.";
@@ -37,7 +40,7 @@ from navexplain.explanation.corpus import (
 )
 from navexplain.explanation.explain import find_states
 from navexplain.explanation.landmark_words import area_of
-from navexplain.explanation.preference import Corpus, Preference
+from navexplain.explanation.preference import Corpus, LocalityKind, Preference, Specificity
 from navexplain.planning import Action, Plan, SlipKind
 
 __all__ = ["ExecutedStep", "narrate"]
@@ -146,11 +149,36 @@ def narrate(steps: Sequence[ExecutedStep], plan: Plan,
     selected = find_states(plan, preference, (step.cell for step in steps))
     heading: Action | None = None
     sentences: list[str | None] = []
+    # Slips out of a segment, region or position are followed to the way back; with
+    # critical specificity the untold stretches between critical states are the route's.
+    follows_excursions = (preference.locality.kind is not LocalityKind.GLOBAL
+                          and preference.specificity is Specificity.ALL)
+    away = False  # slipped out of the locality and not back yet
     for step in steps:
         step = ExecutedStep(int(step.cell), Action(step.action), int(step.intended_cell),
                             int(step.outcome_cell), SlipKind(step.slip))
-        told = step.cell in selected
-        sentences.append(_sentence(context, step, preference.corpus, heading) if told else None)
+        if step.cell in selected:
+            sentences.append(_sentence(context, step, preference.corpus, heading))
+            away = follows_excursions and step.outcome_cell not in selected and (
+                step.outcome_cell != step.intended_cell)
+        elif away and step.outcome_cell in selected:
+            sentences.append(_came_back(context, step, preference))
+            away = False
+        else:
+            sentences.append(None)
         if step.action is not Action.STOP:
             heading = heading_after(step.action, step.slip)
     return tuple(sentences)
+
+
+def _came_back(context: RouteContext, step: ExecutedStep, preference: Preference) -> str:
+    """The step that brings the robot back into the locality it slipped out of."""
+    locality = preference.locality
+    what = {LocalityKind.SEGMENT: "the segment", LocalityKind.REGION: f"the region "
+            f"'{locality.target}'"}.get(locality.kind)
+    back = ExecutedStep(step.outcome_cell, step.action, step.outcome_cell, step.outcome_cell,
+                        SlipKind.STAY)
+    place = _stayed_place(context, back, preference.corpus)
+    if what is None:  # a position: the one cell told
+        return f"The robot came back {place}."
+    return f"The robot came back into {what} {place}."

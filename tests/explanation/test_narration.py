@@ -104,7 +104,10 @@ def test_locality_and_specificity_select_steps(trace, shortest_plan):
     segment = narrate(trace, shortest_plan,
                       Preference.parse(locality="segment:landmark-destination"))
     told = [trace[index].cell for index, sentence in enumerate(segment) if sentence]
-    assert told == [13, 13, 8, 9, 9, 4]  # off-route 23 and 18 are outside the segment
+    # off-route 23 and 18 are outside the segment; the slip back into 18 is followed by
+    # the step that brings the robot back into the segment
+    assert told == [13, 18, 13, 8, 9, 9, 4]
+    assert segment[8] == "The robot came back into the segment in grid 13."
     assert len(segment) == len(trace)
 
 
@@ -143,3 +146,25 @@ def test_an_intended_move_into_an_obstacle(shortest_plan):
         "The robot tried to head north in grid 21 but bumped into an obstacle and stayed in "
         "grid 21.",
     ]
+
+
+def test_a_slip_out_of_the_segment_and_the_way_back_are_told(shortest_plan):
+    # 12 is the segment's first cell; slipping south from it lands in 17, before the
+    # segment, and the move north brings the robot back into it.
+    steps = [ExecutedStep(12, Action.EAST, 13, 17, SlipKind.RIGHT),
+             ExecutedStep(17, Action.NORTH, 12, 12, SlipKind.INTENDED),
+             ExecutedStep(12, Action.EAST, 13, 13, SlipKind.INTENDED)]
+    preference = Preference.parse(locality="segment:landmark-destination")
+    sentences = narrate(steps, shortest_plan, preference)
+    assert sentences == (
+        "The robot tried to move east in grid 12 but slipped south into grid 17.",
+        "The robot came back into the segment in grid 12.",
+        "The robot moves east in grid 12.")
+    # every change of cell between two told steps is told
+    assert all(sentence is not None for sentence in sentences)
+    landmark = narrate(steps, shortest_plan, Preference.parse(
+        locality="segment:landmark-destination", corpus="landmark"))
+    assert landmark[1] == "The robot came back into the segment in the landmark."
+    # globally, with critical specificity, the route between critical states stays untold
+    critical = narrate(steps, shortest_plan, Preference.parse(specificity="critical"))
+    assert critical[1] is None

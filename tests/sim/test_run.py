@@ -46,8 +46,7 @@ def test_the_soft_example_moves_from_highways_to_alleyways(tmp_path, capsys):
     assert ("You changed the locality from region:highways to region:alleyways; the objective is "
             "still the shortest route, so the plan stays the same. Do you want to view a "
             "different explanation of the same plan? (yes/no)\n\n> yes\nExplanation:\n"
-            "  1. The robot moves north in grid 110.\n"
-            "  2. The robot moves north in grid 98.\n\n") in out
+            "  1. The robot moves north from grid 110 to grid 86.\n\n") in out
 
 
 def test_the_paper_demo_transcript_holds_every_plan_and_reply(tmp_path, capsys):
