@@ -99,7 +99,12 @@ class Prompt:
         return "\n".join(lines)
 
     def match(self, reply: str) -> Choice | None:
-        """The choice ``reply`` picks by number, name or alias (any case); None if none."""
+        """The choice ``reply`` picks by number, name, alias or unique prefix; None if none.
+
+        Any case. A prefix ("safe" for "safest", "land" for "landmark") picks the one
+        one-word choice it begins; choices that are sentences (questions) are picked by
+        number or in full, so a question typed by the user is never taken for another.
+        """
         word = " ".join(reply.split()).lower()
         if not word and self.default:
             word = self.default
@@ -108,7 +113,9 @@ class Prompt:
         for choice in self.choices:
             if word == choice.value.lower() or word in choice.aliases:
                 return choice
-        return None
+        begun = [choice for choice in self.choices if word and " " not in choice.value
+                 and choice.value.lower().startswith(word)]
+        return begun[0] if len(begun) == 1 else None
 
     def valid_replies(self) -> str:
         """The replies it takes, for a message after one it did not understand."""

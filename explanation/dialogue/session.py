@@ -74,6 +74,8 @@ class _Rejected(Exception):
 
 
 _QUESTION_DONE = Choice("done", "no more questions", aliases=("no", "n"))
+#: The question menu's examples (the most informative kinds first), "done" making eight.
+_MENU_QUESTIONS = 7
 _UPDATE_DONE = Choice("done", "submit the preference as shown")
 _UPDATE_CANCEL = Choice("cancel", "keep your current preference, do not update",
                         aliases=("no", "keep"))
@@ -308,7 +310,7 @@ class Session:
     def _ask_questions(self, again: bool = False) -> None:
         """Offer the questions about the displayed explanation (listed once, then referred to)."""
         try:
-            offered = questions(self.plan, self._preference)
+            offered = questions(self.plan, self._preference)[:_MENU_QUESTIONS]
         except PreferenceError:  # nothing to ask about an empty explanation
             offered = []
         choices = (*(Choice(question) for question in offered), _QUESTION_DONE)

@@ -29,9 +29,9 @@ from navexplain.sim.cli.commands.plan import draw_route, plan_document
 from navexplain.sim.cli.folders import run_output_folder
 from navexplain.sim.output import atomic_write_json
 
-__all__ = ["EndOfInput", "add_run_arguments", "default_output_folder", "finish_run",
-           "output_folder", "print_turn", "read_replies", "talk", "transcript_document",
-           "turn_printer"]
+__all__ = ["BACK", "HELP", "EndOfInput", "add_run_arguments", "default_output_folder", "finish_run",
+           "help_text", "output_folder", "print_turn", "read_replies", "talk",
+           "transcript_document", "turn_printer"]
 
 
 class EndOfInput(Exception):
@@ -75,6 +75,9 @@ def output_folder(args: argparse.Namespace, command: str) -> Iterator[Path]:
 def read_replies(stream: TextIO, echo: TextIO | None) -> Iterator[str]:
     """Replies from ``stream``: ``input()`` at a terminal, else one line at a time.
 
+    At a terminal ``readline`` gives the line editing and history people expect (arrow
+    keys move in the line instead of typing escape codes).
+
     Bytes that are not UTF-8 read as U+FFFD (the dialogue then says it did not understand).
 
     Args:
@@ -86,6 +89,8 @@ def read_replies(stream: TextIO, echo: TextIO | None) -> Iterator[str]:
         EndOfInput: at the end of the input.
     """
     interactive = stream.isatty()
+    if interactive:
+        import readline  # noqa: F401  # input() gets line editing and history
     if hasattr(stream, "reconfigure"):  # bytes that are not UTF-8 become U+FFFD, not a crash
         stream.reconfigure(errors="replace")
     while True:
@@ -130,13 +135,15 @@ def _width(out: TextIO) -> int | None:
 def print_turn(session: Session, turn: Turn, out: TextIO) -> None:
     """Print a turn's system messages, a blank line between them, each new plan drawn.
 
+    The plan is drawn with row and column rulers, since the answers name cells by id.
+
     On a terminal the lines are wrapped to its width.
     """
     width = _width(out)
     for message in turn.messages:
         out.write(_wrap(message.text, width) + "\n\n")
         if message.plan is not None:
-            out.write(f"{draw_route(session.plans[message.plan])}\n\n")
+            out.write(f"{draw_route(session.plans[message.plan], numbered=True)}\n\n")
     out.flush()
 
 
@@ -149,15 +156,56 @@ def turn_printer(out: TextIO) -> Callable[[Session, str | None, Turn], None]:
     return print_played_turn
 
 
-def talk(session: Session, replies: Iterator[str], out: TextIO) -> None:
-    """Run the dialogue until the plan is final, printing every turn.
+#: Replies the terminal answers itself, at every prompt.
+HELP, BACK = "help", "back"
+
+
+def help_text(session: Session) -> str:
+    """What can be typed at the current prompt, and the two words that work at every one."""
+    prompt = session.prompt
+    replies = prompt.valid_replies() if prompt is not None else ""
+    return (f"At this prompt, {replies}. A unique beginning of a choice is enough ('safe' for "
+            f"safest, 'land' for landmark). Type '{BACK}' to undo your last answer, or "
+            f"'{HELP}' for this message. Ctrl-D or Ctrl-C leaves without finalizing.")
+
+
+def talk(new_session: Callable[[], Session], replies: Iterator[str], out: TextIO) -> Session:
+    """Run the dialogue until the plan is final, printing every turn; return the session.
+
+    ``help`` prints what the prompt takes (``help_text``); ``back`` undoes the last
+    accepted reply: the dialogue is deterministic, so a fresh session (``new_session()``)
+    replays the replies before it, and its current prompt is shown again.
 
     Raises:
         EndOfInput: when ``replies`` end first.
     """
+    session = new_session()
     print_turn(session, session.start(), out)
+    accepted: list[str] = []
     while not session.is_finalized:
-        print_turn(session, session.reply(next(replies)), out)
+        reply = next(replies)
+        word = " ".join(reply.split()).lower()
+        if word == HELP:
+            out.write(_wrap(help_text(session), _width(out)) + "\n\n")
+            out.write(_wrap(session.prompt.render(), _width(out)) + "\n\n")
+            continue
+        if word == BACK:
+            if not accepted:
+                out.write("There is nothing to go back to.\n\n")
+                continue
+            accepted.pop()
+            session = new_session()
+            session.start()
+            for earlier in accepted:
+                session.reply(earlier)
+            out.write(_wrap("Back to the previous question.\n\n" + session.prompt.render(),
+                            _width(out)) + "\n\n")
+            continue
+        turn = session.reply(reply)
+        if not turn.rejected:
+            accepted.append(reply)
+        print_turn(session, turn, out)
+    return session
 
 
 def transcript_document(session: Session, command: str, seed: int,

@@ -206,3 +206,77 @@ def test_a_negative_seed_is_a_usage_error():
     assert completed.returncode == 2
     assert completed.stderr == ("navexplain chat: error: argument --seed: expected a "
                                 "non-negative integer, got '-3' (see navexplain chat --help)\n")
+
+
+def _question_menu(out):
+    """The entries of the first question menu printed."""
+    menu = out.split("Do you have a question about the plan?")[1].split("\n\n")[0]
+    return [line for line in menu.splitlines()[1:] if line.startswith("  ") and ". " in line]
+
+
+@pytest.mark.parametrize("name", ["paper", "station", "hospital"])
+def test_the_question_menu_has_at_most_eight_entries_and_is_not_reprinted(tmp_path, name):
+    replies = ["", "", "", "", "How long will it take?", "3", "", "no"]
+    completed = chat("\n".join(replies) + "\n", name, "--out", str(tmp_path), "--no-execute")
+    assert completed.returncode == 0, completed.stderr
+    entries = _question_menu(completed.stdout)
+    assert 5 <= len(entries) <= 8
+    assert entries[-1].strip().startswith(f"{len(entries)}. done")
+    assert completed.stdout.count("Do you have a question about the plan?") == 1
+    assert completed.stdout.count("Another question? Pick 1 to ") == 2  # referred to, not shown
+    assert "> How long will it take?\nWithout slips the robot takes " in completed.stdout
+
+
+def test_unique_prefixes_help_and_back(tmp_path):
+    replies = ["safe",          # safest
+               "help",          # what this prompt takes; the prompt again
+               "back",          # undo "safe": the objective menu again
+               "short",         # shortest
+               "glob", "crit", "land", "", "no"]
+    completed = chat("\n".join(replies) + "\n", "paper", "--out", str(tmp_path), "--no-execute")
+    assert completed.returncode == 0, completed.stderr
+    out = completed.stdout
+    assert "> help\nAt this prompt, reply with a number from 1 to 3 or one of: global, " in out
+    assert "Type 'back' to undo your last answer" in out
+    assert ("> back\nBack to the previous question.\n\nWhat should the robot's route "
+            "optimise?") in out
+    assert "Your preference: (shortest, global, critical, landmark)." in out
+    transcript = json.loads((tmp_path / "transcript.json").read_text())
+    assert transcript["preference"] == {"objective": "shortest", "locality": "global",
+                                        "specificity": "critical", "corpus": "landmark"}
+    # an ambiguous beginning is not a choice: "s" is shortest or safest
+    ambiguous = chat("s\n", "paper", "--out", str(tmp_path / "a"), "--no-execute")
+    assert "Sorry, I did not understand 's'" in ambiguous.stdout
+
+
+def test_back_at_the_first_prompt_says_so(tmp_path):
+    completed = chat("back\n", "paper", "--out", str(tmp_path), "--no-execute")
+    assert "> back\nThere is nothing to go back to.\n" in completed.stdout
+
+
+def test_the_terminal_map_numbers_its_cells(tmp_path):
+    completed = chat("\n\n\n\n\nno\n", "paper", "--out", str(tmp_path), "--no-execute")
+    assert ("  cell id = the row's number + the column's\n"
+            "      +0 +1 +2 +3 +4\n"
+            "   0   .  .  .  .  D\n"
+            "   5   .  .  #  >  ^\n"
+            "  10   #  .  >  ^  #\n"
+            "  15   .  #  ^  x  .\n"
+            "  20   S  >  ^  .  .\n") in completed.stdout
+
+
+def test_readline_edits_the_line_on_a_terminal(tmp_path):
+    # "afest", five times the left arrow, "s": with line editing the reply is "safest";
+    # without it the escape codes would be part of the reply and it would be refused.
+    terminal = Terminal("paper", "--out", str(tmp_path), "--no-execute")
+    terminal.expect("\n> ")
+    terminal.type("afest" + "\x1b[D" * 5 + "s\n")
+    screen = terminal.expect("\n> ")
+    assert "Which part of the route do you want explained?" in screen
+    assert "did not understand" not in screen
+    for reply in ("global", "all", "concrete"):
+        terminal.type(reply + "\n")
+        screen = terminal.expect("\n> ")
+    assert "I planned the safest route" in screen
+    terminal.type("\x04")
+    assert terminal.exit_code() == 1

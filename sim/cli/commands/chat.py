@@ -4,7 +4,9 @@ Preference flags given on the command line fix those elements, and their menus a
 skipped; the elements not given are asked with numbered menus. Give all four to go straight
 to the explanation. When standard input is not a terminal, one reply is read per line, so
 the dialogue can be scripted (``printf '1\\n1\\n1\\n1\\n\\nno\\n' | navexplain chat paper``).
-End of input or Ctrl-C before the plan is final: nothing is written, exit code 1.
+End of input or Ctrl-C before the plan is final: nothing is written, exit code 1. At every
+prompt ``help`` says what it takes and ``back`` undoes the last answer; a unique beginning
+of a choice picks it ("safe", "land").
 """
 
 from __future__ import annotations
@@ -47,10 +49,12 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
 def run(args: argparse.Namespace) -> int:
     """Talk until the plan is final, write the transcript, execute."""
     grid_map = load_map(args.map)
-    session = Session(grid_map, preset_from_flags(args, grid_map))
+    preset = preset_from_flags(args, grid_map)
+    Session(grid_map, preset)  # a preset that does not fit fails before the folder is made
     with output_folder(args, "chat") as folder:
         try:
-            talk(session, read_replies(sys.stdin, echo=sys.stdout), sys.stdout)
+            session = talk(lambda: Session(grid_map, preset),
+                           read_replies(sys.stdin, echo=sys.stdout), sys.stdout)
         except EndOfInput:
             print(f"navexplain: end of input before the plan was final; {NOT_FINALIZED}",
                   file=sys.stderr)

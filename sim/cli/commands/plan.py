@@ -103,10 +103,14 @@ def route_text(route: list[dict]) -> str:
     return " ".join(cells)
 
 
-def draw_route(plan: Plan, route: tuple[RouteStep, ...] | None = None) -> str:
+def draw_route(plan: Plan, route: tuple[RouteStep, ...] | None = None,
+               numbered: bool = False) -> str:
     """The map and, beside it, the nominal route drawn as arrows (^ v > <).
 
     Maps wider than 40 cells show the route alone; wider than 80, a note instead.
+    ``numbered``: the route on the map with rulers instead, so every cell can be named:
+    each row starts with the id of its first cell and each column is headed by what it
+    adds ("+3"), so the cell under "+3" in row "10" is grid 13.
     """
     grid_map = plan.mdp.grid_map
     if grid_map.num_cols > _MAX_DRAWN:
@@ -118,6 +122,16 @@ def draw_route(plan: Plan, route: tuple[RouteStep, ...] | None = None) -> str:
         if step.action in _ARROWS and step.cell != grid_map.start:
             row, col = grid_map.row_col(step.cell)
             drawn[row][col] = _ARROWS[step.action]
+    if numbered:
+        label = len(str(grid_map.num_cells - 1))
+        column = max(len(f"+{grid_map.num_cols - 1}"), 2)
+        lines = ["  cell id = the row's number + the column's"]
+        lines.append(" " * (label + 3) + "".join(f"{f'+{c}':>{column + 1}}"
+                                                  for c in range(grid_map.num_cols)))
+        lines += [f"  {grid_map.cell(r, 0):>{label}} " + "".join(f"{symbol:>{column + 1}}"
+                                                                for symbol in row)
+                  for r, row in enumerate(drawn)]
+        return "\n".join([*lines, _LEGEND])
     if grid_map.num_cols > _MAX_SIDE_BY_SIDE:
         return "\n".join("  " + " ".join(row) for row in drawn)
     width = 2 * grid_map.num_cols - 1
