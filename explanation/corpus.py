@@ -33,6 +33,7 @@ from typing import NamedTuple
 
 from navexplain.explanation.landmark_words import blocker, place_preposition
 from navexplain.explanation.preference import Corpus
+from navexplain.explanation.words import join_words
 from navexplain.planning import Action, GridMap, Plan, RouteStep, SlipKind, nominal_route
 
 __all__ = [
@@ -233,12 +234,20 @@ class Vocabulary(abc.ABC):
     def run_words(self, context: RouteContext, states: Sequence[int], end: int) -> Wording:
         """The words of one sentence telling the run ``states``, whose last move enters ``end``.
 
-        The default: "moves north" (the first state's words) "from grid 22 to grid 12".
+        The default: "moves north" (the first state's words) "from grid 22 to grid 12",
+        naming a landmark the run starts at or passes ("from the landmark in grid 12 to
+        grid 2", "..., past landmark 2 in grid 59").
         """
         first = states[0]
         action_words = self.action_words(context, first, context.plan.action(first),
                                          context.route_heading(first))
-        return Wording(action_words, f"from grid {first} to grid {end}")
+        grid_map = context.grid_map
+        start = (f"{grid_map.place_name(first)} in grid {first}"
+                 if first in grid_map.landmarks else f"grid {first}")
+        passed = [f"{grid_map.place_name(cell)} in grid {cell}" for cell in states[1:]
+                  if cell in grid_map.landmarks]
+        extent = f"from {start} to grid {end}"
+        return Wording(action_words, f"{extent}, past {join_words(passed)}" if passed else extent)
 
     def lead_words(self, resumption: Resumption) -> str:
         """The words before "the robot" when earlier route states were not told ("")."""

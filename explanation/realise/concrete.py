@@ -1,7 +1,7 @@
 """The concrete corpus: cardinal directions and cell ids, "moves east in grid 12".
 
 A run of route states with the same move is told once: "moves north from grid 22 to grid
-12" (the landmarks of the map always get their own sentence).
+12"; a landmark it starts at or passes is named ("..., past the landmark in grid 12").
 """
 
 from __future__ import annotations
@@ -27,10 +27,8 @@ class ConcreteVocabulary(Vocabulary):
 
     def run_key(self, context: RouteContext, state: int, action: Action,
                 heading: Action | None) -> Hashable | None:
-        """The move, for any route state but a landmark and the destination."""
-        if action is Action.STOP or state in context.grid_map.landmarks:
-            return None
-        return action
+        """The move, for any route state but the destination (a landmark is named in the run)."""
+        return None if action is Action.STOP else action
 
 
 VOCABULARY = ConcreteVocabulary()

@@ -1,7 +1,8 @@
 """The egocentric corpus: turns relative to the robot's heading, "turns left in grid 22".
 
 With no heading yet (at the start) the robot "sets off east from grid 20". A run of route
-states where it goes straight is told once ("goes straight from grid 17 to grid 7"). When
+states where it goes straight is told once ("goes straight from grid 17 to grid 7", naming
+a landmark passed). When
 route states before a told one were not told (critical specificity, a segment or a
 position), the sentence first gives the compass heading and the last turn left out:
 "Heading east after turning left in grid 110, the robot turns right in grid 86.", so that
@@ -57,11 +58,8 @@ class EgocentricVocabulary(Vocabulary):
 
     def run_key(self, context: RouteContext, state: int, action: Action,
                 heading: Action | None) -> Hashable | None:
-        """"straight" where the robot keeps its heading (not at a landmark); else None."""
-        if (action is Action.STOP or heading is not action
-                or state in context.grid_map.landmarks):
-            return None
-        return "straight"
+        """"straight" where the robot keeps its heading; else None (a turn, the stop)."""
+        return "straight" if action is not Action.STOP and heading is action else None
 
     def lead_words(self, resumption: Resumption) -> str:
         """"Heading east," or "Heading east after turning left in grid 110,"."""

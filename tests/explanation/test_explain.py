@@ -87,7 +87,7 @@ _SENTENCE = re.compile(r"^(?:The|Heading [a-z]+(?: after turning [a-z]+ in grid 
                        r"robot [a-z' -]+ "
                        r"(in|at|from|on|near|next to|towards|past|[a-z]+ steps (?:short of|from)"
                        r"|for [a-z-]+ cells towards) "
-                       r"[a-z0-9' -]+\.$")
+                       r"[a-z0-9' -]+(?:, past [a-z0-9' -]+)?\.$")
 
 
 @pytest.fixture(scope="module")
@@ -325,8 +325,11 @@ def test_runs_that_read_the_same_are_told_once(plans, name, objective, corpus):
             start = route.index(sentence.states[0])
             assert list(sentence.states) == route[start:start + len(sentence.states)]
             assert sentence.end == route[start + len(sentence.states)]
-            assert not set(sentence.states) & plan.mdp.grid_map.critical_cells - {
-                plan.mdp.grid_map.start}
+            grid_map = plan.mdp.grid_map
+            for cell in set(sentence.states) & set(grid_map.landmarks):  # named, not hidden
+                assert grid_map.place_name(cell) in sentence.text
+            assert corpus is not Corpus.LANDMARK or not (
+                set(sentence.states) & set(grid_map.landmarks))
 
 
 def test_a_run_tells_its_extent(shortest_plan):
