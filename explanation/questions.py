@@ -432,10 +432,15 @@ def _measure_words(plan: Plan) -> str:
 
 
 def _option_words(plan: Plan, option: counterfactual.RouteOption) -> str:
-    """"12 moves; on average 13.49 steps and 0.16 crowded entries"."""
-    return (f"{amount(option.moves, 'move')}; on average "
+    """"12 moves (on average 13.49 steps and 0.16 crowded entries)"."""
+    return (f"{amount(option.moves, 'move')} (on average "
             f"{amount(option.expected_steps, 'step')} and "
-            f"{amount(option.expected_crowded, 'crowded entry', 'crowded entries')}")
+            f"{amount(option.expected_crowded, 'crowded entry', 'crowded entries')})")
+
+
+def _crowded_words(cells: tuple[int, ...]) -> str:
+    """"grids 13 and 8", or for many "twelve crowded cells"."""
+    return cells_text(cells) if len(cells) <= 3 else f"{number_word(len(cells))} crowded cells"
 
 
 def _compare(asked: _Asked, kind: QuestionKind, fact: str, foil: str,
@@ -450,8 +455,8 @@ def _compare(asked: _Asked, kind: QuestionKind, fact: str, foil: str,
                       "no such way.", kind, details, fact=fact, foil=foil,
                       fact_cost=mine.cost)
     tie = tied(other.cost, mine.cost, plan.error_bound)
-    head = (f"The robot {fact}: it takes {_option_words(plan, mine)}, while {foil} would take "
-            f"{_option_words(plan, other)}")
+    head = (f"The robot {fact}: its route takes {_option_words(plan, mine)}, while {foil} "
+            f"would take {_option_words(plan, other)}")
     if tie:
         text = (f"{head}. The two are equally good for {goal}, an expected cost of "
                 f"{mine.cost:.2f} either way; the plan's tie-break chose this one.")
@@ -477,11 +482,10 @@ def _why_long_way(asked: _Asked) -> Answer:
                       fact=f"takes {mine.moves} moves", fact_cost=mine.cost)
     grid_map = plan.mdp.grid_map
     crowded = len(shortest.crowded_cells(grid_map))
-    reason = (f", and enter {number_word(crowded)} crowded cell{'s' * (crowded != 1)} on its "
+    reason = (f" and enter {number_word(crowded)} crowded cell{'s' * (crowded != 1)} on its "
               f"way" if crowded else "")
-    return _compare(asked, QuestionKind.WHY_LONG_WAY,
-                    f"takes {amount(mine.moves, 'move')} rather than the shortest route's "
-                    f"{shortest.moves}", "the shortest route", shortest, reason)
+    return _compare(asked, QuestionKind.WHY_LONG_WAY, "takes a longer route",
+                    "the shortest route", shortest, reason)
 
 
 def _why_avoid_crowd(asked: _Asked) -> Answer:
@@ -501,7 +505,8 @@ def _why_avoid_crowd(asked: _Asked) -> Answer:
                       {"plan": mine.to_dict(), "alternative": shortest.to_dict()},
                       fact="avoids the crowded cells")
     return _compare(asked, QuestionKind.WHY_AVOID_CROWD, "keeps out of the crowded cells",
-                    f"the shortest route, through {cells_text(shortest.crowded_cells(grid_map))},",
+                    f"the shortest route, through "
+                    f"{_crowded_words(shortest.crowded_cells(grid_map))},",
                     shortest)
 
 
@@ -515,10 +520,10 @@ def _why_through_crowd(asked: _Asked) -> Answer:
                       QuestionKind.WHY_THROUGH_CROWD, {"crowded_cells": []},
                       fact="avoids the crowded cells")
     safest = counterfactual.for_objective(plan, Objective.SAFEST)
-    foil = ("the safest route" + (f", through {cells_text(safest.crowded_cells(grid_map))},"
+    foil = ("the safest route" + (f", through {_crowded_words(safest.crowded_cells(grid_map))},"
                                   if safest.crowded_cells(grid_map) else ", around the crowd,"))
     return _compare(asked, QuestionKind.WHY_THROUGH_CROWD,
-                    f"goes through {cells_text(crowded)}", foil, safest)
+                    f"goes through {_crowded_words(crowded)}", foil, safest)
 
 
 def _why_through(asked: _Asked) -> Answer:
