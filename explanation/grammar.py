@@ -362,12 +362,8 @@ def _checked(book: PhraseBook, cells: list[int], place: str) -> list[int]:
 
 
 def _place_cells(book: PhraseBook, place: str, question: str) -> list[int]:
-    cells = book.cells(place) if place else []
-    if not cells:
-        what = f"a place called {quoted(place)}" if place else "a place"
-        raise _refuse(question, "a question about a place", what,
-                      "Why does the robot avoid grid 13?")
-    return _checked(book, cells, place)
+    return _required_place(book, place, question, "a question about a place", "a place",
+                           "Why does the robot avoid grid 13?")
 
 
 def _what_if(reader: _Reader, book: PhraseBook, question: str) -> Query:
@@ -392,11 +388,8 @@ def _what_if(reader: _Reader, book: PhraseBook, question: str) -> Query:
 
 
 def _one(book: PhraseBook, place: str, question: str, example: str) -> list[int]:
-    cells = book.cells(place) if place else []
-    if not cells:
-        what = f"a place called {quoted(place)}" if place else "the place that is blocked"
-        raise _refuse(question, "a what-if question about a blocked place", what, example)
-    cells = _checked(book, cells, place)
+    cells = _required_place(book, place, question, "a what-if question about a blocked place",
+                            "the place that is blocked", example)
     if len(cells) > 1:
         raise _refuse(question, f"a what-if question; {quoted(place)} names {len(cells)} "
                       "states", "one state", f"What if grid {cells[0]} were blocked?")
@@ -423,7 +416,6 @@ def _how(reader: _Reader, question: str) -> Query:
 
 
 def _where(reader: _Reader, book: PhraseBook, question: str) -> Query:
-    example = "Where does the robot go after grid 12?"
     reader.take_word(_AUXILIARIES)
     reader.take_any(_SUBJECTS)
     reader.take_word({"go", "head", "move", "goes", "heads", "moves", "next"})
@@ -431,23 +423,26 @@ def _where(reader: _Reader, book: PhraseBook, question: str) -> Query:
     if not reader.take_word({"after", "from", "past", "beyond"}):
         reader.take_word({"leaving"})
     place = " ".join(reader.rest)
-    if not place:
-        raise _refuse(question, "a where-question", "the place to go on from", example)
-    cells = book.cells(place)
-    if not cells:
-        raise _refuse(question, "a where-question", f"a place called {quoted(place)}", example)
-    return Query(QuestionKind.WHERE_NEXT, place=place, cells=tuple(_checked(book, cells, place)))
+    cells = _required_place(book, place, question, "a where-question", "the place to go on from",
+                            "Where does the robot go after grid 12?")
+    return Query(QuestionKind.WHERE_NEXT, place=place, cells=tuple(cells))
 
 
 def _what(reader: _Reader, book: PhraseBook, question: str) -> Query:
-    example = "What does the robot do in grid 12?"
     reader.take_word(_AUXILIARIES)
     reader.take_any(_SUBJECTS)
     reader.take_word({"do", "happens", "happen", "does"})
     place = " ".join(reader.rest)
-    if not place:
-        raise _refuse(question, "a what-question", "the place asked about", example)
-    cells = book.cells(place)
+    cells = _required_place(book, place, question, "a what-question", "the place asked about",
+                            "What does the robot do in grid 12?")
+    return Query(QuestionKind.WHAT, place=place, cells=tuple(cells))
+
+
+def _required_place(book: PhraseBook, place: str, question: str, understood: str,
+                    unnamed: str, example: str) -> list[int]:
+    """The cells ``place`` names; a refusal when it is empty (``unnamed``) or names none."""
+    cells = book.cells(place) if place else []
     if not cells:
-        raise _refuse(question, "a what-question", f"a place called {quoted(place)}", example)
-    return Query(QuestionKind.WHAT, place=place, cells=tuple(_checked(book, cells, place)))
+        missing = f"a place called {quoted(place)}" if place else unnamed
+        raise _refuse(question, understood, missing, example)
+    return _checked(book, cells, place)
