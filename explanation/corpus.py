@@ -142,6 +142,11 @@ class RouteContext:
         self._named_positions = [index for index, step in enumerate(self.route)
                                  if self.grid_map.place_name(step.cell) is not None]
 
+    @functools.cached_property
+    def cells(self) -> tuple[int, ...]:
+        """The cells of the nominal route, start first, destination last."""
+        return tuple(step.cell for step in self.route)
+
     def is_on_route(self, cell: int) -> bool:
         """Whether ``cell`` is on the nominal route."""
         return int(cell) in self.position

@@ -21,7 +21,6 @@ from typing import NamedTuple
 
 import numpy as np
 from navexplain.explanation.contrast import policy_expectations
-from navexplain.explanation.corpus import route_context
 from navexplain.planning import (
     CellKind,
     GridMap,
@@ -116,11 +115,7 @@ def through(plan: Plan, cell: int) -> RouteOption | None:
     steps, crowded = (float(values[cell]) for values in policy_expectations(plan))
     if not np.isfinite(to_cell.cost):
         return None
-    rest = tuple(step.cell for step in route_context(plan).route)
-    if cell in rest:
-        onward = rest[rest.index(cell) + 1:]
-    else:
-        onward = tuple(step.cell for step in nominal_route(plan.mdp, plan.policy, cell))[1:]
+    onward = tuple(step.cell for step in nominal_route(plan.mdp, plan.policy, cell))[1:]
     return RouteOption(to_cell.route + onward, to_cell.expected_steps + steps,
                        to_cell.expected_crowded + crowded,
                        to_cell.cost + steps + plan.crowd_weight * crowded)

@@ -178,7 +178,7 @@ class PhraseBook:
 
     def is_action_phrase(self, phrase: str) -> bool:
         """Whether ``phrase`` names an action in at least one state the walk reaches."""
-        route = [step.cell for step in self.context.route]
+        route = self.context.cells
         return (any(self.actions(cell, phrase) for cell in route)
                 or any(self.actions(cell, phrase) for cell in self.order))
 

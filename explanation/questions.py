@@ -601,7 +601,7 @@ def questions(plan: Plan, preference: Preference) -> list[str]:
             foil_words = f"move {foil.word}"
         offer(f"Why does the robot {base_form(action_words)} rather than {foil_words} "
               f"{place_words}?")
-    route = [step.cell for step in book.context.route]
+    route = list(book.context.cells)
     grid_map = plan.mdp.grid_map
     crowded = [c for c in route if grid_map.is_crowded(c)]
     if crowded:

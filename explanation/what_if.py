@@ -46,7 +46,7 @@ def blocked_answer(plan: Plan, cell: int) -> tuple[str, dict]:
     if not kind.is_free:
         return (f"Grid {cell} is already an obstacle; the plan stays as it is.",
                 {**details, "blockable": False})
-    old_route = [step.cell for step in route_context(plan).route]
+    old_route = list(route_context(plan).cells)
     steps, crowded = (float(values[grid_map.start]) for values in policy_expectations(plan))
     details.update(blockable=True, route=old_route, expected_steps=steps,
                    expected_crowded=crowded)
@@ -56,7 +56,7 @@ def blocked_answer(plan: Plan, cell: int) -> tuple[str, dict]:
     except UnreachableDestinationError:
         return (f"If {where} were blocked, the robot could not reach the destination from "
                 "the start: the obstacles would cut it off.", {**details, "reachable": False})
-    new_route = [step.cell for step in route_context(new_plan).route]
+    new_route = list(route_context(new_plan).cells)
     new_steps, new_crowded = (float(values[grid_map.start])
                               for values in policy_expectations(new_plan))
     details.update(reachable=True, new_route=new_route, new_expected_steps=new_steps,
