@@ -17,6 +17,7 @@ from dataclasses import dataclass
 from navexplain.explanation.dialogue.conflicts import ELEMENTS, explanation_or_reason, route_cells
 from navexplain.explanation.errors import PreferenceError, suggestion
 from navexplain.explanation.preference import Corpus, Preference, Specificity
+from navexplain.explanation.words import strip_article
 from navexplain.planning import GridMap, Objective, Plan, route_statistics
 
 __all__ = ["DEFAULTS", "Choice", "Prompt", "element_prompt", "parse_changes", "parse_element",
@@ -201,7 +202,7 @@ def _localities(plan: Plan) -> list[tuple[str, str]]:
     grid_map = plan.mdp.grid_map
     options = [("global", "the whole route")]
     critical = [cell for cell in route_cells(plan) if cell in grid_map.critical_cells]
-    words = {cell: grid_map.place_name(cell).removeprefix("the ") for cell in critical}
+    words = {cell: strip_article(grid_map.place_name(cell)) for cell in critical}
     if len(critical) > 2:  # a landmark on the route splits it into segments
         options += [(f"segment:{words[first]}-{words[last]}",
                      f"from {grid_map.place_name(first)} to {grid_map.place_name(last)}")

@@ -25,6 +25,7 @@ conflict kind and answer, in ``updates``; every plan adopted in ``plans``.
 
 from __future__ import annotations
 
+import textwrap
 from collections.abc import Mapping
 
 from navexplain.explanation.dialogue.conflicts import (
@@ -303,8 +304,7 @@ class Session:
             for clash in plan_conflicts(self.plan, self._preference):
                 self._say(clash.message)
         else:
-            numbered = (f"  {number}. {text}" for number, text in enumerate(explanation.texts(), 1))
-            self._say("Explanation:\n" + "\n".join(numbered))
+            self._say("Explanation:\n" + textwrap.indent(str(explanation), "  "))
         self._ask_questions()
 
     def _ask_questions(self, again: bool = False) -> None:
