@@ -195,7 +195,9 @@ def landmark_action(context: _Context, state: int, action: Action, heading: Acti
     if here != there:
         return f"{turn or 'moves'} {there.into}"
     if turn == "turns":
-        return f"turns to follow {there.noun}" if there.is_linear else f"turns {there.inside}"
+        # crossing a hall, the compass says which way ("turns north in the ticket hall")
+        return (f"turns to follow {there.noun}" if there.is_linear
+                else f"turns {action.word} {there.inside}")
     along = "along" if there.is_linear and not there.crowded else "through"
     if turn:
         return f"turns back {along} {there.noun}"

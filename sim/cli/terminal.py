@@ -267,12 +267,17 @@ def finish_run(session: Session, folder: Path, args: argparse.Namespace, command
                               gif=not args.no_gif, progress=_progress(sys.stderr))
         if sys.stderr.isatty():
             sys.stderr.write("\r\033[K")
-        slips = sum(step.outcome.slip is not SlipKind.INTENDED for step in result.steps)
+        slipped = [step.outcome.slip is not SlipKind.INTENDED for step in result.steps]
+        told = sum(slip and line is not None
+                   for slip, line in zip(slipped, result.narration, strict=True))
+        slips = f"{sum(slipped)} slipped"
+        if told != sum(slipped):  # the locality leaves some out: say so, not a silent gap
+            slips += f" ({told} of them in the part of the route you chose)"
         arrival = ("reached the destination" if result.reached_destination
                    else "did not reach the destination")
         narration = [line for line in result.narration if line is not None] or [
             "(nothing: your preference's locality selects none of the executed steps)"]
-        report = (f"Execution (seed {seed}): {len(result.steps)} steps, {slips} slipped; the "
+        report = (f"Execution (seed {seed}): {len(result.steps)} steps, {slips}; the "
                   f"robot {arrival} after {result.simulated_time:.1f} simulated seconds. "
                   "Narration:\n" + "\n".join(f"  {line}" for line in narration))
         out.write(_wrap(report, _width(out)) + "\n\n")

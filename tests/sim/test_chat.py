@@ -280,3 +280,19 @@ def test_readline_edits_the_line_on_a_terminal(tmp_path):
     assert "I planned the safest route" in screen
     terminal.type("\x04")
     assert terminal.exit_code() == 1
+
+
+def test_the_slip_count_says_how_many_slips_the_narration_tells(tmp_path):
+    # segment:landmark-destination tells only the steps from grid 12 on; seed 7 slips
+    # before the segment too, and the header says so instead of a silent disagreement.
+    completed = chat("\n3\n\n\n\nno\n", "paper", "--out", str(tmp_path), "--seed", "7",
+                     "--no-gif")
+    assert completed.returncode == 0, completed.stderr
+    steps = json.loads((tmp_path / "trace.json").read_text())["steps"]
+    slips = [step for step in steps if step["slip"] != "intended"]
+    told = [step for step in slips if step["cell"] in (12, 13, 8, 9, 4)]
+    assert len(told) < len(slips)
+    assert (f"{len(steps)} steps, {len(slips)} slipped ({len(told)} of them in the part of "
+            "the route you chose)") in completed.stdout
+    narration = (tmp_path / "narration.txt").read_text()
+    assert narration.count("slipped") == len(told)

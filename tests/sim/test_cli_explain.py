@@ -72,6 +72,30 @@ def test_ask_json():
     assert document["details"]["new_route"] == [20, 21, 22, 17, 12, 11, 6, 1, 2, 3, 4]
 
 
+def test_ask_json_has_the_answers_structure():
+    result = navexplain("ask", "station", "--json",
+                        "Why does the robot move east rather than north in grid 54?")
+    document = json.loads(result.stdout)
+    assert document["kind"] == "why_not"
+    assert document["tie"] is True  # 9.60 either way: a tie, not a reason
+    assert document["fact"] == "moves east in grid 54" and document["foil"] == "north"
+    assert abs(document["fact_cost"] - document["foil_cost"]) < 0.005
+    assert document["answer"].startswith("The robot moves east in grid 54 rather than moving ")
+
+
+def test_explain_verbatim_is_one_sentence_per_state():
+    told = navexplain("explain", "paper", "--json")
+    verbatim = navexplain("explain", "paper", "--verbatim", "--json")
+    runs, states = (json.loads(result.stdout) for result in (told, verbatim))
+    assert verbatim.returncode == 0 and states["verbatim"] is True
+    assert [cell for run in runs["sentence_states"] for cell in run] == [
+        cell for run in states["sentence_states"] for cell in run] == [
+        20, 21, 22, 17, 12, 13, 8, 9, 4]
+    assert len(states["sentences"]) == 9 > len(runs["sentences"]) == 7
+    assert states["sentences"][0] == "The robot moves east in grid 20."
+    assert runs["sentences"][0] == "The robot moves east from grid 20 to grid 22."
+
+
 @pytest.mark.parametrize(("arguments", "message"), [
     (("explain", "paper", "--locality", "region:highways"),
      "navexplain: error: --locality: unknown region 'highways'; this map has no regions"),
