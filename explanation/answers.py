@@ -24,7 +24,7 @@ from navexplain.explanation.contrast import ActionOutcome, action_outcomes, poli
 from navexplain.explanation.corpus import blocker, gerund
 from navexplain.explanation.phrases import PhraseBook
 from navexplain.explanation.preference import Corpus
-from navexplain.explanation.words import join_words
+from navexplain.explanation.words import join_words, robot_clause
 from navexplain.planning import Action, Plan
 from navexplain.planning.solver import TIE_TOLERANCE
 
@@ -141,16 +141,16 @@ def paper_answer(plan: Plan, action_words: str, place_words: str,
     goal = plan.objective.phrase
     asked_place = place_words if asked_place is None else asked_place
     if not plan.optimal:  # a policy evaluated from outside: do not claim optimality
-        return (f"The robot {action_words} {place_words}, because it is part of the given "
+        return (f"{robot_clause(action_words, place_words)}, because it is part of the given "
                 f"robotic plan, which is not optimal for {goal}.")
     if tied_names:
         either = "either way" if len(tied_names) == 1 else "each way"
         shown = f" (an expected cost of {cost:.2f} {either})" if cost is not None else ""
         verb = "would" if len(tied_names) == 1 else "would each"
-        return (f"The robot {action_words} {place_words}, because it is part of the optimal "
+        return (f"{robot_clause(action_words, place_words)}, because it is part of the optimal "
                 f"robotic plan to achieve {goal}; {join_words(list(tied_names))} {verb} be "
                 f"equally good{shown}, and {broken_by}.")
-    return (f"The robot {action_words} {place_words}, because it is part of the optimal "
+    return (f"{robot_clause(action_words, place_words)}, because it is part of the optimal "
             f"robotic plan to achieve {goal}, while taking a different action {asked_place} "
             f"cannot guarantee {goal}.")
 
@@ -260,9 +260,9 @@ def contrast_text(plan: Plan, book: PhraseBook, cell: int, corpus: Corpus,
     bump = (f"bump into {blocker(plan.mdp.grid_map, cell, foil)} and "
             if theirs.blocked else "")
     if not theirs.can_reach:
-        return (f"The robot {action_words} {place_words} rather than {names[foil]}, because "
+        return (f"{robot_clause(action_words, place_words)} rather than {names[foil]}, because "
                 f"{names[foil]} could leave the robot unable to reach the destination.")
-    head = (f"The robot {action_words} {place_words} rather than {names[foil]}, because "
+    head = (f"{robot_clause(action_words, place_words)} rather than {names[foil]}, because "
             f"{names[foil]} would {bump}take {_steps_and_crowd(theirs)} on average to reach "
             f"the destination, against {_steps_and_crowd(mine)} for {names[planned]}")
     if theirs.is_tied:

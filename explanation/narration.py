@@ -41,6 +41,7 @@ from navexplain.explanation.corpus import (
 from navexplain.explanation.explain import find_states
 from navexplain.explanation.landmark_words import area_of
 from navexplain.explanation.preference import Corpus, LocalityKind, Preference, Specificity
+from navexplain.explanation.words import robot_sentence
 from navexplain.planning import Action, Plan, SlipKind
 
 __all__ = ["ExecutedStep", "narrate"]
@@ -109,7 +110,7 @@ def _sentence(context: RouteContext, step: ExecutedStep, corpus: Corpus,
     if step.action is Action.STOP or (step.slip is SlipKind.INTENDED
                                       and step.outcome_cell == step.intended_cell
                                       and step.outcome_cell != step.cell):
-        return f"The robot {action_words} {place_words}."
+        return robot_sentence(action_words, place_words)
     tried = f"The robot tried to {base_form(action_words)} {place_words} but"
     if step.outcome_cell == step.cell:
         stayed = _stayed_place(context, step, corpus)

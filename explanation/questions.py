@@ -50,7 +50,13 @@ from navexplain.explanation.landmark_words import area_of
 from navexplain.explanation.phrases import PhraseBook, normalize, phrase_book
 from navexplain.explanation.preference import Corpus, Preference
 from navexplain.explanation.what_if import blocked_answer
-from navexplain.explanation.words import cells_text, join_words, number_word
+from navexplain.explanation.words import (
+    cells_text,
+    join_words,
+    number_word,
+    robot_clause,
+    robot_sentence,
+)
 from navexplain.planning import Action, Objective, Plan, reach_probability, route_statistics
 
 __all__ = ["Answer", "QuestionKind", "answer", "questions"]
@@ -171,8 +177,8 @@ def _where_it_does(asked: _Asked, action_text: str) -> list[int]:
 
 
 def _fact_words(asked: _Asked, cell: int) -> str:
-    action_words, place_words = asked.book.words(cell, asked.corpus)
-    return f"{action_words} {place_words}"
+    """The template's words ("moves east in grid 12") for the plan's action in ``cell``."""
+    return robot_clause(*asked.book.words(cell, asked.corpus)).removeprefix("The robot ")
 
 
 def _why(asked: _Asked) -> Answer:
@@ -313,7 +319,7 @@ def _what(asked: _Asked) -> Answer:
     texts, details = [], []
     for cell in states[:_MAX_STATES]:
         action_words, place_words = book.words(cell, corpus)
-        texts.append(f"The robot {action_words} {place_words}. "
+        texts.append(f"{robot_sentence(action_words, place_words)} "
                      f"{state_summary(plan, book, cell)}")
         details.append({**cell_details(plan, cell), "on_route": book.context.is_on_route(cell)})
     return Answer(" ".join(texts), QuestionKind.WHAT, {"states": details},
@@ -340,9 +346,9 @@ def _when(asked: _Asked) -> Answer:
         text = f"The robot never {spoken} on its nominal route."
     elif len(places) > 1 and all(place.startswith("in grid ") for place in places):
         grids = [place.removeprefix("in grid ") for place in places]
-        text = f"The robot {spoken} in grids {join_words(grids)}."
+        text = robot_sentence(spoken, f"in grids {join_words(grids)}")
     else:
-        text = f"The robot {spoken} {join_words(places)}."
+        text = robot_sentence(spoken, join_words(places))
     return Answer(text, QuestionKind.WHEN, {"action": normalize(action_text), "cells": cells})
 
 

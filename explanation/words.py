@@ -1,7 +1,8 @@
 """The small word helpers every corpus and answer shares: one home for each.
 
 * ``robot_sentence``: the paper's template "The robot <action> <place>." (and its variants
-  with a leading phrase or an "(off route)" mark);
+  with a leading phrase or an "(off route)" mark), ``robot_clause`` the same without the
+  full stop, for the answers that go on ("..., because it is part of ...");
 * ``number_word``: counts in words ("three", "twenty-four");
 * ``strip_article``: "the start" -> "start";
 * ``join_words``: "a, b and c";
@@ -18,14 +19,19 @@ from collections.abc import Sequence
 
 from navexplain.planning.grid import CELL_ID_LIKE
 
-__all__ = ["cell_id", "cells_text", "join_words", "number_word", "robot_sentence",
-           "strip_article"]
+__all__ = ["cell_id", "cells_text", "join_words", "number_word", "robot_clause",
+           "robot_sentence", "strip_article"]
 
 _UNITS = ("zero", "one", "two", "three", "four", "five", "six", "seven", "eight", "nine",
           "ten", "eleven", "twelve", "thirteen", "fourteen", "fifteen", "sixteen",
           "seventeen", "eighteen", "nineteen")
 _TENS = ("", "", "twenty", "thirty", "forty", "fifty", "sixty", "seventy", "eighty", "ninety")
 _LISTED_CELLS = 6  # longer lists of cells are summarised by their ends
+
+
+def robot_clause(action_words: str, place_words: str) -> str:
+    """The template's clause without its full stop: "The robot moves east in grid 12"."""
+    return " ".join(f"The robot {action_words} {place_words}".split())
 
 
 def robot_sentence(action_words: str, place_words: str, lead: str = "",
@@ -42,8 +48,10 @@ def robot_sentence(action_words: str, place_words: str, lead: str = "",
         'Heading east, the robot turns right in grid 86.'
     """
     prefix = "(off route) " if off_route else ""
-    subject = f"{lead} the robot" if lead else "The robot"
-    return f"{prefix}{subject} {action_words} {place_words}.".replace("  ", " ")
+    clause = robot_clause(action_words, place_words)
+    if lead:
+        clause = f"{lead} the{clause.removeprefix('The')}"
+    return f"{prefix}{clause}."
 
 
 def number_word(count: int) -> str:
