@@ -167,7 +167,7 @@ class PhraseBook:
             return phrases | {"stop", "stop there", "halt", "wait", "stay"}
         word = action.word
         phrases |= {word, f"move {word}", f"go {word}", f"head {word}", f"turn {word}",
-                    f"move {word}ward", f"go {word}ward", f"set off {word}",
+                    f"move {word}ward", f"go {word}ward",
                     f"{word}ward", f"{word}wards", f"drive {word}", f"travel {word}"}
         heading = self.heading(cell)
         if heading is not None and heading is not Action.STOP:

@@ -582,7 +582,7 @@ def questions(plan: Plan, preference: Preference) -> list[str]:
     Raises:
         PreferenceError: when the preference does not fit the plan (see ``explain``).
     """
-    explanation = explain(plan, preference)
+    explanation = explain(plan, preference, verbatim=True)  # the states, one by one
     book = phrase_book(plan)
     corpus = preference.corpus
     listed: list[str] = []

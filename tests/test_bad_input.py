@@ -362,8 +362,7 @@ def test_an_unreadable_map_file_is_one_line():
 
 @pytest.mark.parametrize(("layout", "arguments", "expected"), [
     (("S . . . D",), ("explain", "--corpus", "egocentric"),
-     "1. The robot sets off east from grid 0.\n2. The robot goes straight from grid 1 to grid "
-     "4.\n"),
+     "1. The robot sets off east from grid 0 to grid 4.\n2. The robot stops in grid 4.\n"),
     (("S", ".", "D"), ("plan",), "route: 0S 1S 2stop\n"),
     (("S . x . D",), ("explain", "--specificity", "critical", "--corpus", "landmark"),
      "1. The robot moves along the corridor in the start.\n"),

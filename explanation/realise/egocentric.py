@@ -2,7 +2,7 @@
 
 With no heading yet (at the start) the robot "sets off east from grid 20". A run of route
 states where it goes straight is told once ("goes straight from grid 17 to grid 7", naming
-a landmark passed). When
+a landmark passed; "sets off east from grid 20 to grid 22" from the start). When
 route states before a told one were not told (critical specificity, a segment or a
 position), the sentence first gives the compass heading and the last turn left out:
 "Heading east after turning left in grid 110, the robot turns right in grid 86.", so that
@@ -58,8 +58,14 @@ class EgocentricVocabulary(Vocabulary):
 
     def run_key(self, context: RouteContext, state: int, action: Action,
                 heading: Action | None) -> Hashable | None:
-        """"straight" where the robot keeps its heading; else None (a turn, the stop)."""
-        return "straight" if action is not Action.STOP and heading is action else None
+        """"straight" where the robot keeps its heading or sets off; else None (a turn, the stop).
+
+        Setting off joins the straight run after it: "sets off east from grid 20 to grid 22".
+        """
+        if action is Action.STOP:
+            return None
+        setting_off = heading is None and state == context.grid_map.start
+        return "straight" if heading is action or setting_off else None
 
     def lead_words(self, resumption: Resumption) -> str:
         """"Heading east," or "Heading east after turning left in grid 110,"."""

@@ -75,9 +75,12 @@ def test_sentences_are_data_worded_by_every_corpus(shortest_plan):
 
 def test_egocentric_sets_off_from_the_start(shortest_plan):
     texts = explain(shortest_plan, Preference(corpus=Corpus.EGOCENTRIC)).texts()
-    assert texts[:3] == ["The robot sets off east from grid 20.",
-                         "The robot goes straight in grid 21.",
+    assert texts[:2] == ["The robot sets off east from grid 20 to grid 22.",
                          "The robot turns left in grid 22."]
+    verbatim = explain(shortest_plan, Preference(corpus=Corpus.EGOCENTRIC), verbatim=True)
+    assert verbatim.texts()[:3] == ["The robot sets off east from grid 20.",
+                                    "The robot goes straight in grid 21.",
+                                    "The robot turns left in grid 22."]
 
 
 _CASES = [(name, objective, corpus) for name in bundled_map_names() for objective in Objective
