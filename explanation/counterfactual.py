@@ -10,9 +10,11 @@ The best plan through cell c: reaching c first and then following the plan is a 
 problem; the optimal first phase is the plan for the map whose destination is c (once
 there the cost to go, V(c), no longer depends on how c was reached), so
 
-    cost_through(c) = V_c(start) + V(c),
+    cost_through(c) = V_c(start) + w * crowded(c) + V(c),
 
-with the expected steps and crowded entries split the same way.
+(the first leg ends by entering c, whose crowd the first leg's map, with c as its
+destination, does not count), with the expected steps and crowded entries split the same
+way.
 """
 
 from __future__ import annotations
@@ -116,6 +118,10 @@ def through(plan: Plan, cell: int) -> RouteOption | None:
     if not np.isfinite(to_cell.cost):
         return None
     onward = tuple(step.cell for step in nominal_route(plan.mdp, plan.policy, cell))[1:]
+    # the first leg's map has no crowd in ``cell`` (it is the destination there), yet the
+    # robot enters it once, at the end of that leg
+    entered = float(grid_map.is_crowded(cell))
     return RouteOption(to_cell.route + onward, to_cell.expected_steps + steps,
-                       to_cell.expected_crowded + crowded,
-                       to_cell.cost + steps + plan.crowd_weight * crowded)
+                       to_cell.expected_crowded + entered + crowded,
+                       to_cell.cost + plan.crowd_weight * entered + steps
+                       + plan.crowd_weight * crowded)

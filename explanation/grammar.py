@@ -184,7 +184,7 @@ def parse(question: str, book: PhraseBook) -> Query:
             example of the closest form that works.
     """
     reader = _Reader(tokens(question))
-    if reader.take("why"):
+    if reader.take("why") or reader.take("how", "come"):
         return _why(reader, book, question)
     if reader.take_any((("what", "would", "happen", "if"), ("what", "happens", "if"),
                         ("what", "if"), ("suppose",), ("imagine",), ("if",))):
@@ -221,7 +221,7 @@ def _why(reader: _Reader, book: PhraseBook, question: str) -> Query:
     negated = reader.take("not")
     if reader.take_word(_AUXILIARIES):
         negated = reader.take("not") or negated  # "why does not the robot" (doesn't)
-        reader.take_any(_SUBJECTS)
+    reader.take_any(_SUBJECTS)  # also without an auxiliary: "how come the robot goes east"
     negated = reader.take("not") or negated
     body = _base(reader.rest)
     if not body:
@@ -245,9 +245,7 @@ def _why(reader: _Reader, book: PhraseBook, question: str) -> Query:
 def _why_special(body: list[str], book: PhraseBook, negated: bool,
                  question: str) -> Query | None:
     """The long way, the crowd, through or around a cell; None for an action question."""
-    reader = _Reader(body)
-    if reader.take_word({"take", "go", "choose", "use", "follow"}) and (
-            _long_way(reader.rest) or (negated and _shortest(reader.rest))):
+    if _long_way(body) or (negated and _shortest(body)):  # "the long way", "so long"
         return Query(QuestionKind.WHY_LONG_WAY)
     reader = _Reader(body)
     avoid = reader.take_word({"avoid", "skip", "bypass"}) is not None
@@ -259,7 +257,7 @@ def _why_special(body: list[str], book: PhraseBook, negated: bool,
                      cells=tuple(_place_cells(book, place, question)))
     reader = _Reader(body)
     reader.take_word(_MOVE_VERBS)
-    if reader.take_word({"through", "via", "across", "into"}):
+    if reader.take_word({"through", "via", "across", "into", "to", "past"}):
         rest = [word for word in reader.rest if word != "crowded"] or reader.rest
         place = " ".join(reader.rest)
         if book.cells(place) or book.cells(" ".join(rest)):
@@ -276,10 +274,10 @@ def _why_special(body: list[str], book: PhraseBook, negated: bool,
 
 
 def _long_way(words: list[str]) -> bool:
-    text = " ".join(words)
-    return any(phrase in text for phrase in ("long way", "longer way", "longer route",
-                                             "long route", "longer path", "detour",
-                                             "roundabout", "long road"))
+    """Whether the words ask about the long way: "a longer route", "so long", "the detour"."""
+    found = set(words)
+    return bool(found & {"detour", "roundabout"} or (
+        found & {"long", "longer"} and found & {"way", "route", "path", "road", "trip"}))
 
 
 def _shortest(words: list[str]) -> bool:
@@ -431,7 +429,7 @@ def _where(reader: _Reader, book: PhraseBook, question: str) -> Query:
 def _what(reader: _Reader, book: PhraseBook, question: str) -> Query:
     reader.take_word(_AUXILIARIES)
     reader.take_any(_SUBJECTS)
-    reader.take_word({"do", "happens", "happen", "does"})
+    reader.take_word({"do", "happens", "happen", "does", "doing"})
     place = " ".join(reader.rest)
     cells = _required_place(book, place, question, "a what-question", "the place asked about",
                             "What does the robot do in grid 12?")

@@ -48,6 +48,8 @@ def _add_place(index: dict[str, list[int]], phrase: str, cell: int) -> None:
         cells.append(cell)
 
 
+#: North and south as the map is drawn (row 0 at the top).
+_MAP_WORDS = {Action.NORTH: "up", Action.SOUTH: "down"}
 #: What a person types for a move relative to the robot's heading (any corpus).
 _RELATIVE_PHRASES = {
     "left": {"left", "go left", "turn left", "move left", "take a left", "head left",
@@ -166,6 +168,8 @@ class PhraseBook:
         if action is Action.STOP:
             return phrases | {"stop", "stop there", "halt", "wait", "stay"}
         word = action.word
+        if action in _MAP_WORDS:  # up and down as on the map drawing (north is up)
+            phrases |= {f"{verb}{_MAP_WORDS[action]}".strip() for verb in ("", "go ", "move ")}
         phrases |= {word, f"move {word}", f"go {word}", f"head {word}", f"turn {word}",
                     f"move {word}ward", f"go {word}ward",
                     f"{word}ward", f"{word}wards", f"drive {word}", f"travel {word}"}

@@ -535,8 +535,8 @@ def _why_through_crowd(asked: _Asked) -> Answer:
 def _why_through(asked: _Asked) -> Answer:
     plan, book = asked.plan, asked.book
     cell = asked.query.cells[0]
-    if not book.context.is_on_route(cell):
-        return _why_not_through(asked, said=f"The robot does not go through grid {cell}. ")
+    if not book.context.is_on_route(cell):  # "The robot does not go through grid 13: ..."
+        return _why_not_through(asked)
     if cell in (plan.mdp.grid_map.start, plan.mdp.grid_map.destination):
         role = "start" if cell == plan.mdp.grid_map.start else "destination"
         return Answer(f"Grid {cell} is the {role}: every route passes it.",
@@ -545,7 +545,7 @@ def _why_through(asked: _Asked) -> Answer:
                     f"the best route around grid {cell}", counterfactual.around(plan, cell))
 
 
-def _why_not_through(asked: _Asked, said: str = "") -> Answer:
+def _why_not_through(asked: _Asked) -> Answer:
     plan, book = asked.plan, asked.book
     cell = asked.query.cells[0]
     if not _is_state(book, cell):
@@ -556,7 +556,7 @@ def _why_not_through(asked: _Asked, said: str = "") -> Answer:
                       fact=f"goes through grid {cell}")
     result = _compare(asked, QuestionKind.WHY_NOT_THROUGH, f"does not go through grid {cell}",
                       f"the best route through grid {cell}", counterfactual.through(plan, cell))
-    return Answer(said + result.text, result.kind, {**result.details, "cell": cell},
+    return Answer(result.text, result.kind, {**result.details, "cell": cell},
                   result.fact, result.foil, result.fact_cost, result.foil_cost, result.tie)
 
 

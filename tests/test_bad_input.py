@@ -148,8 +148,8 @@ QUESTION_CASES = [
          ("grid 999 is not on the map (cells 0 to 24)",)),
     Case("question-5000-digits", ("ask", "paper", f"What if grid {'9' * 5000} were blocked?"),
          ("is not on the map (cells 0 to 24)", "...")),
-    Case("question-unknown-action", ("ask", "paper", "When does the robot move up?"),
-         ("missing an action of the robot ('move up' is none)",)),
+    Case("question-unknown-action", ("ask", "paper", "When does the robot move sideways?"),
+         ("missing an action of the robot ('move sideways' is none)",)),
     Case("question-pasted-page", ("ask", "paper", "why " * 3000),
          ("cannot answer 'why why", "...")),
 ]

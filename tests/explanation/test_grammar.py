@@ -162,7 +162,12 @@ def not_through(cell):
         assert result.fact_cost == pytest.approx(float(plan.values[plan.mdp.grid_map.start]))
         # no cheaper way through: at least going there (BFS moves) and on from there
         distances = plan.mdp.distances_to_destination()
-        assert result.details["alternative"]["expected_steps"] >= distances[cell]
+        alternative = result.details["alternative"]
+        assert alternative["expected_steps"] >= distances[cell]
+        if plan.mdp.grid_map.is_crowded(cell):  # entering it is one crowded entry at least
+            assert alternative["expected_crowded"] >= 1.0
+        assert alternative["expected_cost"] == pytest.approx(
+            alternative["expected_steps"] + plan.crowd_weight * alternative["expected_crowded"])
     return check
 
 
@@ -262,6 +267,12 @@ PHRASINGS = [
     ("paper", P, C, "why doesn't the robot go through 11", not_through(11)),
     ("paper", P, C, "why avoid grid 11", not_through(11)),
     ("paper", S, C, "why not go through 13?", not_through(13)),
+    ("paper", S, C, "Why does the robot go to grid 13?", not_through(13)),
+    ("paper", S, C, "how come the robot goes east at 12?", why(12)),
+    ("paper", S, C, "why the detour?", against(P, QuestionKind.WHY_LONG_WAY)),
+    ("paper", S, C, "why is the route so long?", against(P, QuestionKind.WHY_LONG_WAY)),
+    ("paper", S, C, "what's the robot doing at 12?", what(12)),
+    ("paper", P, C, "Why did the robot go up at 22?", why(22)),
     ("paper", P, C, "why does the robot go through the crowd", against(S, QuestionKind
                                                                       .WHY_THROUGH_CROWD)),
     ("paper", P, C, "why do you go through the red cells?", against(S, QuestionKind
