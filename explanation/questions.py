@@ -541,8 +541,9 @@ def _why_through(asked: _Asked) -> Answer:
         role = "start" if cell == plan.mdp.grid_map.start else "destination"
         return Answer(f"Grid {cell} is the {role}: every route passes it.",
                       QuestionKind.WHY_THROUGH, {"cell": cell}, fact=f"passes grid {cell}")
-    return _compare(asked, QuestionKind.WHY_THROUGH, f"goes through grid {cell}",
-                    f"the best route around grid {cell}", counterfactual.around(plan, cell))
+    where = _place(asked, cell)
+    return _compare(asked, QuestionKind.WHY_THROUGH, f"goes through {where}",
+                    f"the best route around {where}", counterfactual.around(plan, cell))
 
 
 def _why_not_through(asked: _Asked) -> Answer:
@@ -551,11 +552,12 @@ def _why_not_through(asked: _Asked) -> Answer:
     if not _is_state(book, cell):
         return _no_state(asked, cell)
     if book.context.is_on_route(cell):
-        return Answer(f"It does: the robot's nominal route goes through grid {cell}.",
+        return Answer(f"It does: the robot's nominal route goes through {_place(asked, cell)}.",
                       QuestionKind.WHY_NOT_THROUGH, {"cell": cell, "on_route": True},
                       fact=f"goes through grid {cell}")
-    result = _compare(asked, QuestionKind.WHY_NOT_THROUGH, f"does not go through grid {cell}",
-                      f"the best route through grid {cell}", counterfactual.through(plan, cell))
+    where = _place(asked, cell)
+    result = _compare(asked, QuestionKind.WHY_NOT_THROUGH, f"does not go through {where}",
+                      f"the best route through {where}", counterfactual.through(plan, cell))
     return Answer(result.text, result.kind, {**result.details, "cell": cell},
                   result.fact, result.foil, result.fact_cost, result.foil_cost, result.tie)
 
