@@ -3,8 +3,9 @@
 A run of plain route states where the robot keeps its heading within one area, on a leg
 towards the same named place, is told once: "keeps to the highway for six cells towards
 the platform", "goes through the crowded ticket hall for three cells towards the platform
-gate" (a crowded stretch is never merged with a plain one). Named places, turns, changes
-of area and places passed always get their own sentence.
+gate" (a crowded stretch is never merged with a plain one); a run whose last move enters
+that place says so: "keeps to the highway for eight cells, to the west stairs". Named
+places, turns, changes of area and places passed always get their own sentence.
 """
 
 from __future__ import annotations
@@ -56,18 +57,27 @@ class LandmarkVocabulary(Vocabulary):
             return None
         target = context.plan.mdp.move(state, action)
         area = area_of(grid_map, state)
-        if (target == state or grid_map.place_name(target) is not None
-                or area_of(grid_map, target) != area or passed_place(context, state)):
+        towards = context.places_around(state)[1]
+        target_name = grid_map.place_name(target)
+        if (target == state or passed_place(context, state)
+                or (target_name is None and area_of(grid_map, target) != area)
+                or target_name not in (None, towards)):
             return None
-        return action, area, context.places_around(state)[1]
+        return action, area, towards
 
     def run_words(self, context: RouteContext, states: Sequence[int], end: int) -> Wording:
-        """"keeps to the highway" "for six cells towards the platform"."""
+        """"keeps to the highway" "for six cells towards the platform".
+
+        A run whose last move enters the place ends ", to the platform".
+        """
         first = states[0]
         action_words = self.action_words(context, first, context.plan.action(first),
                                          context.route_heading(first))
         towards = context.places_around(first)[1]
-        return Wording(action_words, f"for {number_word(len(states))} cells towards {towards}")
+        cells = f"for {number_word(len(states))} cells"
+        if context.grid_map.place_name(end) == towards:
+            return Wording(action_words, f"{cells}, to {towards}")
+        return Wording(action_words, f"{cells} towards {towards}")
 
 
 VOCABULARY = LandmarkVocabulary()

@@ -89,7 +89,7 @@ _DOUBLED = re.compile(r"\b(\w+) \1\b", re.IGNORECASE)
 _SENTENCE = re.compile(r"^(?:The|Heading [a-z]+(?: after turning [a-z]+ in grid [0-9]+)?, the) "
                        r"robot [a-z' -]+ "
                        r"(in|at|from|on|near|next to|towards|past|[a-z]+ steps (?:short of|from)"
-                       r"|for [a-z-]+ cells towards) "
+                       r"|for [a-z-]+ cells(?: towards|, to)) "
                        r"[a-z0-9' -]+(?:, past [a-z0-9' -]+)?\.$")
 
 
@@ -245,11 +245,9 @@ def test_landmark_corpus_reads_a_long_route_as_progress():
         "The robot moves along the highway in the lobby.",
         "The robot keeps to the highway for three cells towards the north-east stairwell.",
         "The robot turns to follow the highway towards the north-east stairwell.",
-        "The robot keeps to the highway for six cells towards the north-east stairwell.",
-        "The robot moves to the north-east stairwell from the highway.",
+        "The robot keeps to the highway for seven cells, to the north-east stairwell.",
         "The robot moves along the highway in the north-east stairwell.",
-        "The robot keeps to the highway for two cells towards the boardroom.",
-        "The robot moves to the boardroom from the highway.",
+        "The robot keeps to the highway for three cells, to the boardroom.",
         "The robot stops in the boardroom.",
     ]
     texts = explain(plan, preference, verbatim=True).texts()  # one sentence per state
@@ -279,13 +277,13 @@ def test_landmark_corpus_turns_into_regions_and_crowds():
     texts = explain(plan, Preference(Objective.BALANCED, corpus=Corpus.LANDMARK)).texts()
     assert texts[1:4] == ["The robot keeps to the highway towards the water cooler.",
                           "The robot turns into the alleyway towards the water cooler.",
-                          "The robot keeps to the alleyway for two cells towards the water "
+                          "The robot keeps to the alleyway for three cells, to the water "
                           "cooler."]
     assert "The robot steps out of the crowd into the alleyway at the water cooler." in texts
     shortest = solve(GridMDP(load_map("office")), Objective.SHORTEST)
     assert explain(shortest, Preference(corpus=Corpus.LANDMARK)).texts()[:2] == [
         "The robot moves into the crowded atrium in the lobby.",
-        "The robot goes through the crowded atrium for two cells towards the coffee bar."]
+        "The robot goes through the crowded atrium for three cells, to the coffee bar."]
 
 
 def test_a_region_named_like_a_place_is_not_an_area():
@@ -344,6 +342,7 @@ def test_a_run_tells_its_extent(shortest_plan):
     landmark = explain(station, Preference(Objective.SAFEST, corpus=Corpus.LANDMARK)).texts()
     assert "The robot keeps to the highway for nine cells towards the platform." in landmark
     assert "The robot keeps to the highway past the platform gate." in landmark  # a place passed
+    assert "The robot keeps to the highway for eight cells, to the west stairs." in landmark
 
 
 def test_critical_egocentric_gives_the_heading_and_the_skipped_turn():
