@@ -20,8 +20,11 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     add_map_argument(parser)
     add_preference_arguments(parser)
     parser.add_argument("question", metavar="QUESTION",
-                        help="e.g. \"Why does the robot move east rather than take a different "
-                             "action in grid 12?\"")
+                        help="in your own words, e.g. \"Why does the robot move east rather "
+                             "than take a different action in grid 12?\", \"why not north at "
+                             "12?\", \"why the long way?\", \"why through grid 13?\", "
+                             "\"what if 13 is blocked?\", \"how likely within 10 steps?\", "
+                             "\"where does it go after grid 12?\"")
     add_json_argument(parser)
 
 
