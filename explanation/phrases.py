@@ -114,6 +114,9 @@ class PhraseBook:
                 _add_place(index, name, cell)
         for cell in grid_map.names:  # named places the walk never reaches
             _add_place(index, grid_map.names[cell], cell)
+        # the start and the destination by their roles, whatever the map calls them
+        _add_place(index, "the start", grid_map.start)
+        _add_place(index, "the destination", grid_map.destination)
         return index
 
     def cells(self, phrase: str) -> list[int]:

@@ -552,7 +552,7 @@ def _why_not_through(asked: _Asked) -> Answer:
     if not _is_state(book, cell):
         return _no_state(asked, cell)
     if book.context.is_on_route(cell):
-        return Answer(f"It does: the robot's nominal route goes through {_place(asked, cell)}.",
+        return Answer(f"The robot's nominal route does go through {_place(asked, cell)}.",
                       QuestionKind.WHY_NOT_THROUGH, {"cell": cell, "on_route": True},
                       fact=f"goes through grid {cell}")
     where = _place(asked, cell)
