@@ -17,8 +17,11 @@ place the paper's plain wording is kept ("moves along the corridor in the start"
 A plain state of the nominal route lies on a *leg*, the stretch between two named places
 of the route. Its place phrase says where the leg leads when the robot sets out or changes
 course ("towards the boardroom"), names a place it passes ("past the print room"), and
-otherwise how far the next place is ("three steps from the boardroom"), so that a long
-straight leg reads as progress, not as one sentence repeated.
+otherwise how far the next place is ("three steps from the boardroom"), so that even one
+sentence per state (``--verbatim``) reads as progress; the sentence planner tells a run of
+such states once ("for six cells towards the boardroom", ``navexplain.explanation.realise
+.landmark``). A cell off the route is placed from the nearest named place
+(``offset_words``: "two cells south and one east of the lobby").
 """
 
 from __future__ import annotations
