@@ -2,23 +2,14 @@
 
 from __future__ import annotations
 
-from navexplain.explanation.answers import amount, join_words, number
+from navexplain.explanation.answers import amount, number
 from navexplain.explanation.contrast import policy_expectations
 from navexplain.explanation.corpus import route_context
 from navexplain.explanation.explain import Coverage, walk
+from navexplain.explanation.words import cells_text
 from navexplain.planning import CellKind, GridMDP, Plan, UnreachableDestinationError, solve
 
 __all__ = ["blocked_answer"]
-
-
-_LISTED_CELLS = 6  # longer stretches of route are summarised by their ends
-
-
-def _grids(cells: list[int]) -> str:
-    """Cells in prose: "grid 13", "grids 13, 8 and 9", "16 cells, from grid 125 to grid 12"."""
-    if len(cells) > _LISTED_CELLS:
-        return f"{len(cells)} cells, from grid {cells[0]} to grid {cells[-1]}"
-    return ("grid " if len(cells) == 1 else "grids ") + join_words([str(c) for c in cells])
 
 
 def _averages(steps: float, crowded: float, new_steps: float, new_crowded: float) -> str:
@@ -55,7 +46,7 @@ def blocked_answer(plan: Plan, cell: int) -> tuple[str, dict]:
     if not kind.is_free:
         return (f"Grid {cell} is already an obstacle; the plan stays as it is.",
                 {**details, "blockable": False})
-    old_route = [step.cell for step in route_context(plan).route]
+    old_route = list(route_context(plan).cells)
     steps, crowded = (float(values[grid_map.start]) for values in policy_expectations(plan))
     details.update(blockable=True, route=old_route, expected_steps=steps,
                    expected_crowded=crowded)
@@ -65,7 +56,7 @@ def blocked_answer(plan: Plan, cell: int) -> tuple[str, dict]:
     except UnreachableDestinationError:
         return (f"If {where} were blocked, the robot could not reach the destination from "
                 "the start: the obstacles would cut it off.", {**details, "reachable": False})
-    new_route = [step.cell for step in route_context(new_plan).route]
+    new_route = list(route_context(new_plan).cells)
     new_steps, new_crowded = (float(values[grid_map.start])
                               for values in policy_expectations(new_plan))
     details.update(reachable=True, new_route=new_route, new_expected_steps=new_steps,
@@ -80,9 +71,9 @@ def blocked_answer(plan: Plan, cell: int) -> tuple[str, dict]:
                 f"longer slip into grid {cell}.", details)
     dropped = [c for c in old_route if c not in new_route]
     added = [c for c in new_route if c not in old_route]
-    change = f"the robot would no longer pass through {_grids(dropped)}"
+    change = f"the robot would no longer pass through {cells_text(dropped)}"
     if added:
-        change += f", and would go through {_grids(added)} instead"
+        change += f", and would go through {cells_text(added)} instead"
     old_length, new_length = len(old_route) - 1, len(new_route) - 1
     length = (f"still {new_length} steps" if new_length == old_length
               else f"{new_length} steps instead of {old_length}")

@@ -17,6 +17,7 @@ from dataclasses import dataclass
 from navexplain.explanation.dialogue.conflicts import explanation_or_reason, route_cells
 from navexplain.explanation.errors import PreferenceError, suggestion
 from navexplain.explanation.preference import DEFAULTS, ELEMENTS, Corpus, Preference, Specificity
+from navexplain.explanation.words import strip_article
 from navexplain.planning import GridMap, Objective, Plan, route_statistics
 
 __all__ = ["Choice", "Prompt", "element_prompt", "parse_changes", "parse_element",
@@ -95,7 +96,12 @@ class Prompt:
         return "\n".join(lines)
 
     def match(self, reply: str) -> Choice | None:
-        """The choice ``reply`` picks by number, name or alias (any case); None if none."""
+        """The choice ``reply`` picks by number, name, alias or unique prefix; None if none.
+
+        Any case. A prefix ("safe" for "safest", "land" for "landmark") picks the one
+        one-word choice it begins; choices that are sentences (questions) are picked by
+        number or in full, so a question typed by the user is never taken for another.
+        """
         word = " ".join(reply.split()).lower()
         if not word and self.default:
             word = self.default
@@ -104,7 +110,9 @@ class Prompt:
         for choice in self.choices:
             if word == choice.value.lower() or word in choice.aliases:
                 return choice
-        return None
+        begun = [choice for choice in self.choices if word and " " not in choice.value
+                 and choice.value.lower().startswith(word)]
+        return begun[0] if len(begun) == 1 else None
 
     def valid_replies(self) -> str:
         """The replies it takes, for a message after one it did not understand."""
@@ -190,7 +198,7 @@ def _localities(plan: Plan) -> list[tuple[str, str]]:
     grid_map = plan.mdp.grid_map
     options = [("global", "the whole route")]
     critical = [cell for cell in route_cells(plan) if cell in grid_map.critical_cells]
-    words = {cell: grid_map.place_name(cell).removeprefix("the ") for cell in critical}
+    words = {cell: strip_article(grid_map.place_name(cell)) for cell in critical}
     if len(critical) > 2:  # a landmark on the route splits it into segments
         options += [(f"segment:{words[first]}-{words[last]}",
                      f"from {grid_map.place_name(first)} to {grid_map.place_name(last)}")

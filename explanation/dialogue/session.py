@@ -36,6 +36,7 @@ holding a comma or an equals sign stays one value.
 
 from __future__ import annotations
 
+import textwrap
 from collections.abc import Callable, Mapping
 
 from navexplain.explanation.dialogue.conflicts import (
@@ -81,6 +82,8 @@ class _Rejected(Exception):
 
 
 _QUESTION_DONE = Choice("done", "no more questions", aliases=("no", "n"))
+#: The question menu's examples (the most informative kinds first), "done" making eight.
+_MENU_QUESTIONS = 7
 _UPDATE_DONE = Choice("done", "submit the preference as shown")
 _UPDATE_CANCEL = Choice("cancel", "keep your current preference, do not update",
                         aliases=("no", "keep"))
@@ -370,14 +373,13 @@ class Session:
             for clash in plan_conflicts(self.plan, self._preference):
                 self._say(clash.message)
         else:
-            numbered = (f"  {number}. {text}" for number, text in enumerate(explanation.texts(), 1))
-            self._say("Explanation:\n" + "\n".join(numbered))
+            self._say("Explanation:\n" + textwrap.indent(str(explanation), "  "))
         self._ask_questions()
 
     def _ask_questions(self, again: bool = False) -> None:
         """Offer the questions about the displayed explanation (listed once, then referred to)."""
         try:
-            offered = questions(self.plan, self._preference)
+            offered = questions(self.plan, self._preference)[:_MENU_QUESTIONS]
         except PreferenceError:  # nothing to ask about an empty explanation
             offered = []
         choices = (*(Choice(question) for question in offered), _QUESTION_DONE)

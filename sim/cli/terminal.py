@@ -29,7 +29,7 @@ from navexplain.sim.cli.folders import run_output_folder
 from navexplain.sim.cli.progress import StderrProgress
 from navexplain.sim.output import atomic_write_json
 
-__all__ = ["EndOfInput", "add_run_arguments", "finish_run",
+__all__ = ["BACK", "HELP", "EndOfInput", "add_run_arguments", "finish_run", "help_text",
            "output_folder", "print_turn", "read_replies", "talk", "transcript_document",
            "turn_printer"]
 
@@ -68,6 +68,9 @@ def output_folder(args: argparse.Namespace, command: str) -> Iterator[Path]:
 def read_replies(stream: TextIO, echo: TextIO | None) -> Iterator[str]:
     """Replies from ``stream``: ``input()`` at a terminal, else one line at a time.
 
+    At a terminal ``readline`` gives the line editing and history people expect (arrow
+    keys move in the line instead of typing escape codes).
+
     Bytes that are not UTF-8 read as U+FFFD (the dialogue then says it did not understand).
 
     Args:
@@ -79,6 +82,8 @@ def read_replies(stream: TextIO, echo: TextIO | None) -> Iterator[str]:
         EndOfInput: at the end of the input.
     """
     interactive = stream.isatty()
+    if interactive:
+        import readline  # noqa: F401  # input() gets line editing and history
     if hasattr(stream, "reconfigure"):  # bytes that are not UTF-8 become U+FFFD, not a crash
         stream.reconfigure(errors="replace")
     while True:
@@ -128,13 +133,15 @@ def _width(out: TextIO) -> int | None:
 def print_turn(session: Session, turn: Turn, out: TextIO) -> None:
     """Print a turn's system messages, a blank line between them, each new plan drawn.
 
+    The plan is drawn with row and column rulers, since the answers name cells by id.
+
     On a terminal the lines are wrapped to its width.
     """
     width = _width(out)
     for message in turn.messages:
         out.write(_wrap(message.text, width) + "\n\n")
         if message.plan is not None:
-            out.write(f"{draw_route(session.plans[message.plan])}\n\n")
+            out.write(f"{draw_route(session.plans[message.plan], numbered=True)}\n\n")
     out.flush()
 
 
@@ -147,15 +154,56 @@ def turn_printer(out: TextIO) -> Callable[[Session, str | None, Turn], None]:
     return print_played_turn
 
 
-def talk(session: Session, replies: Iterator[str], out: TextIO) -> None:
-    """Run the dialogue until the plan is final, printing every turn.
+#: Replies the terminal answers itself, at every prompt.
+HELP, BACK = "help", "back"
+
+
+def help_text(session: Session) -> str:
+    """What can be typed at the current prompt, and the two words that work at every one."""
+    prompt = session.prompt
+    replies = prompt.valid_replies() if prompt is not None else ""
+    return (f"At this prompt, {replies}. A unique beginning of a choice is enough ('safe' for "
+            f"safest, 'land' for landmark). Type '{BACK}' to undo your last answer, or "
+            f"'{HELP}' for this message. Ctrl-D or Ctrl-C leaves without finalizing.")
+
+
+def talk(new_session: Callable[[], Session], replies: Iterator[str], out: TextIO) -> Session:
+    """Run the dialogue until the plan is final, printing every turn; return the session.
+
+    ``help`` prints what the prompt takes (``help_text``); ``back`` undoes the last
+    accepted reply: the dialogue is deterministic, so a fresh session (``new_session()``)
+    replays the replies before it, and its current prompt is shown again.
 
     Raises:
         EndOfInput: when ``replies`` end first.
     """
+    session = new_session()
     print_turn(session, session.start(), out)
+    accepted: list[str] = []
     while not session.is_finalized:
-        print_turn(session, session.reply(next(replies)), out)
+        reply = next(replies)
+        word = " ".join(reply.split()).lower()
+        if word == HELP:
+            out.write(_wrap(help_text(session), _width(out)) + "\n\n")
+            out.write(_wrap(session.prompt.render(), _width(out)) + "\n\n")
+            continue
+        if word == BACK:
+            if not accepted:
+                out.write("There is nothing to go back to.\n\n")
+                continue
+            accepted.pop()
+            session = new_session()
+            session.start()
+            for earlier in accepted:
+                session.reply(earlier)
+            out.write(_wrap("Back to the previous question.\n\n" + session.prompt.render(),
+                            _width(out)) + "\n\n")
+            continue
+        turn = session.reply(reply)
+        if not turn.rejected:
+            accepted.append(reply)
+        print_turn(session, turn, out)
+    return session
 
 
 def transcript_document(session: Session, command: str, seed: int,
@@ -205,12 +253,17 @@ def finish_run(session: Session, folder: Path, args: argparse.Namespace, command
         result = execute_plan(session.plan, session.preference, folder, seed,
                               gif=not args.no_gif, progress=progress)
         progress.finish()
-        slips = sum(step.outcome.slip is not SlipKind.INTENDED for step in result.steps)
+        slipped = [step.outcome.slip is not SlipKind.INTENDED for step in result.steps]
+        told = sum(slip and line is not None
+                   for slip, line in zip(slipped, result.narration, strict=True))
+        slips = f"{sum(slipped)} slipped"
+        if told != sum(slipped):  # the locality leaves some out: say so, not a silent gap
+            slips += f" ({told} of them in the part of the route you chose)"
         arrival = ("reached the destination" if result.reached_destination
                    else "did not reach the destination")
         narration = [line for line in result.narration if line is not None] or [
             "(nothing: your preference's locality selects none of the executed steps)"]
-        report = (f"Execution (seed {seed}): {len(result.steps)} steps, {slips} slipped; the "
+        report = (f"Execution (seed {seed}): {len(result.steps)} steps, {slips}; the "
                   f"robot {arrival} after {result.simulated_time:.1f} simulated seconds. "
                   "Narration:\n" + "\n".join(f"  {line}" for line in narration))
         out.write(_wrap(report, _width(out)) + "\n\n")

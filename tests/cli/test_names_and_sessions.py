@@ -40,7 +40,7 @@ def test_a_session_file_whose_update_leaves_the_route_names_the_step(tmp_path, c
                            "explains nothing about the plan: segment:13-9: cell 13 is not on "
                            "the safest route")
     assert line.endswith("Nearest settings that do explain something: locality=segment:12-4 "
-                         "(7 sentences); locality=global (11 sentences).")
+                         "(4 sentences); locality=global (6 sentences).")
     assert "The plan is final" not in result.stdout  # refused when given, not at the end
     assert not (tmp_path / "out").exists()
 
@@ -54,7 +54,7 @@ def test_a_session_file_whose_first_preference_leaves_the_route_names_it(tmp_pat
     assert line.startswith("navexplain: error: session.json: preference.locality: This "
                            "preference explains nothing about the plan: segment:13-9: cell 13 "
                            "is not on the safest route")
-    assert line.endswith("locality=segment:12-4 (7 sentences); locality=global (11 sentences).")
+    assert line.endswith("locality=segment:12-4 (4 sentences); locality=global (6 sentences).")
     assert not (tmp_path / "out").exists()
 
 
@@ -67,7 +67,7 @@ def test_chat_offers_the_nearest_settings_and_then_executes(tmp_path, cli):
     assert result.returncode == 0, result.stderr
     assert ("This update cannot be used as it is: pick 1 to 2, the nearest settings that "
             "explain something, or change an element.") in result.stdout
-    assert "  1. locality=segment:20-4: an explanation of 9 sentences" in result.stdout
+    assert "  1. locality=segment:20-4: an explanation of 7 sentences" in result.stdout
     transcript = json.loads((out / "transcript.json").read_text(encoding="utf-8"))
     assert transcript["preference"]["locality"] == "segment:20-4"
     assert (out / "narration.txt").read_text(encoding="utf-8")

@@ -29,8 +29,8 @@ def test_the_plan_is_not_final_while_the_preference_cannot_explain_it():
     assert session.prompt.render().splitlines()[:3] == [
         "The plan cannot be final yet: pick 1 to 2, the nearest settings that explain "
         "something, or change an element.",
-        "  1. locality=segment:12-4: an explanation of 7 sentences",
-        "  2. locality=global: an explanation of 11 sentences"]
+        "  1. locality=segment:12-4: an explanation of 4 sentences",
+        "  2. locality=global: an explanation of 6 sentences"]
     _say(session, "1", "yes")  # the first suggestion, confirmed (a soft update)
     assert session.preference.to_dict()["locality"] == "segment:12-4"
     assert session.misfit is None
