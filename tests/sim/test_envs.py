@@ -91,7 +91,7 @@ def test_q_learning_example_learns_and_explains_honestly(tmp_path):
     assert result.returncode == 0, result.stderr
     lines = result.stdout.splitlines()
     assert lines[1] == "Optimal: shortest plan on paper: 20E 21E 22N 17N 12E 13N 8E 9N 4stop"
-    assert "1. The robot moves east in grid 20." in lines
+    assert any(line.startswith("1. The robot moves east from grid 20 to grid ") for line in lines)
     verdict = next(line for line in lines if line.startswith("The learned policy"))
     if "is optimal" not in verdict:
         # "... takes X expected steps from the start, D more than the optimal 10.613."
