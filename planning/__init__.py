@@ -29,8 +29,11 @@ from navexplain.planning.mdp import (
 )
 from navexplain.planning.solver import Plan, evaluate_policy, solve
 from navexplain.planning.statistics import (
+    ARRIVAL_TOLERANCE,
+    Arrival,
     RouteStatistics,
     RouteStep,
+    arrival,
     nominal_route,
     policy_values,
     reach_probability,
@@ -39,8 +42,10 @@ from navexplain.planning.statistics import (
 
 # Sorted, as ruff's RUF022 wants; the imports above group the names by module.
 __all__ = [
+    "ARRIVAL_TOLERANCE",
     "MOVES",
     "Action",
+    "Arrival",
     "CellKind",
     "GridMDP",
     "GridMap",
@@ -56,6 +61,7 @@ __all__ = [
     "TransitionModel",
     "UnknownMapError",
     "UnreachableDestinationError",
+    "arrival",
     "bundled_map_names",
     "evaluate_policy",
     "format_map",

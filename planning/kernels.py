@@ -36,15 +36,22 @@ __all__ = [
     "bfs_order",
     "dijkstra_order",
     "equal_split_sweeps",
+    "generating_residual",
+    "generating_sweeps",
     "optimal_sweeps",
     "policy_order",
-    "policy_residual",
+    "policy_residuals",
     "policy_sweeps",
     "proper_cells",
     "reach_within",
 ]
 
 _JIT = {"cache": True, "nogil": True}
+#: A lagged update divides by ``1 - coupling``: where the coupled (self and lagged)
+#: probability exceeds this, the old differences' errors would be amplified more than
+#: twice, and the policy kernels use the plain update (with 1 - 1e-9 here, the
+#: arrival-time sweeps of the safest policy on a random 1000x1000 map diverged).
+_MAX_LAGGED_COUPLING = 0.5
 
 
 @numba.njit(**_JIT)
@@ -71,13 +78,21 @@ def bfs_order(neighbours, free, source, distances, order):  # pragma: no cover -
 
 
 @numba.njit(**_JIT)
-def dijkstra_order(neighbours, free, source, entry_cost, costs, order):  # pragma: no cover
-    """Deterministic cheapest costs to ``source``: entering a cell costs ``1 + entry_cost``.
+def dijkstra_order(neighbours, free, source, weights, stay_probability, step_cost,
+                   progress, costs, order):  # pragma: no cover - compiled
+    """Cheapest costs to ``source`` of a relaxed problem: slips cost, but never lead astray.
 
-    The relaxed problem without slips (Dijkstra with a binary heap); a good starting
-    value and sweep order for a crowd weight > 0, where breadth-first distances mislead.
-    Fills ``costs`` (inf where unreachable) and ``order`` (by increasing cost, ``source``
-    first); returns how many cells were reached.
+    A move from ``s`` towards ``n`` costs its expected one-step cost
+    ``q(s, a) = stay * c(s) + sum_m weights[a, m] c(n_m)`` (``c = step_cost``, the cost
+    of entering a cell, ``1 + w crowded``; a blocked direction enters ``s``) divided by
+    ``progress`` (the expected cells of progress per step, ``p_intended - p_back``), and
+    always arrives. The cost of a move that risks a slip into a crowd is in it, so for a
+    crowd weight > 0 these costs and their order are far closer to the optimal values
+    than plain shortest paths (the safest solve on a random map needed 2.4 times fewer
+    sweeps from them). Dijkstra with a binary heap, from the source outwards (moves are
+    symmetric: the move from ``s = neighbours[t, m]`` to ``t`` is the opposite of ``m``).
+    Fills ``costs`` (inf where unreachable) and ``order`` (by increasing cost,
+    ``source`` first); returns how many cells were reached.
     """
     costs[:] = np.inf
     costs[source] = 0.0
@@ -95,7 +110,12 @@ def dijkstra_order(neighbours, free, source, entry_cost, costs, order):  # pragm
             other = neighbours[cell, move]
             if other == cell or done[other] or not free[other]:
                 continue
-            through = cost + 1.0 + entry_cost[cell]  # the step from ``other`` enters ``cell``
+            towards = move ^ 1  # MOVES pairs opposites: north 0 / south 1, east 2 / west 3
+            expected = stay_probability * step_cost[other]
+            for direction in range(4):
+                expected += weights[towards, direction] * step_cost[neighbours[other,
+                                                                               direction]]
+            through = cost + expected / progress
             if through < costs[other]:
                 costs[other] = through
                 heapq.heappush(heap, (through, other))
@@ -407,85 +427,224 @@ def _reverse_search(counts, sources, queue, head, tail, marked):  # pragma: no c
 
 
 @numba.njit(**_JIT)
-def policy_sweeps(neighbours, weights, stay_probability, entry_cost, order, after, policy,
-                  tolerance, max_sweeps):  # pragma: no cover - compiled
-    """Gauss-Seidel sweeps of ``x(s) = sum_s' P(s'|s, pi(s)) (c(s') + x(s'))``, on ``U = x + c``.
+def _policy_coupling(neighbours, weights, stay_probability, move, cell,
+                     lagged):  # pragma: no cover - compiled
+    """Per direction: 1.0 where ``U(n_m)`` enters through ``U(s)`` (blocked, or lagged).
 
-    Cells numbered in sweep order, forward sweeps, later neighbours by their lagged
-    difference, as in ``optimal_sweeps`` (3x fewer sweeps than plain Gauss-Seidel);
-    stops when a sweep's largest change is below ``tolerance``; returns the sweep count.
-    ``after`` at the destination must be its entry cost (``x(D) = 0``).
+    A neighbour numbered after ``cell`` is not yet updated in this sweep: with
+    ``lagged`` it enters by its lagged difference ``U(s) + (U(n) - U(s))_old``, so a
+    sweep does not feed the stale level of the values upstream back (three times fewer
+    sweeps than plain Gauss-Seidel on random maps). Falls back to plain Gauss-Seidel
+    where more than ``_MAX_LAGGED_COUPLING`` would enter through ``U(s)``. Returns
+    ``(l0, l1, l2, l3, coupling)``, ``coupling`` the total probability that enters
+    through ``U(s)``.
     """
+    t0, t1, t2, t3 = (neighbours[cell, 0], neighbours[cell, 1], neighbours[cell, 2],
+                      neighbours[cell, 3])
+    w0, w1, w2, w3 = weights[move, 0], weights[move, 1], weights[move, 2], weights[move, 3]
+    for attempt in range(2):
+        later = lagged and attempt == 0
+        l0 = 1.0 if t0 == cell or (later and t0 > cell) else 0.0
+        l1 = 1.0 if t1 == cell or (later and t1 > cell) else 0.0
+        l2 = 1.0 if t2 == cell or (later and t2 > cell) else 0.0
+        l3 = 1.0 if t3 == cell or (later and t3 > cell) else 0.0
+        coupling = stay_probability + w0 * l0 + w1 * l1 + w2 * l2 + w3 * l3
+        if coupling <= _MAX_LAGGED_COUPLING or not later:
+            break
+    return l0, l1, l2, l3, coupling
+
+
+@numba.njit(**_JIT)
+def policy_sweeps(neighbours, weights, stay_probability, entry_costs, after, policy,
+                  tolerance, max_sweeps, lagged=True):  # pragma: no cover - compiled
+    """Gauss-Seidel sweeps of ``x_j(s) = sum_s' P(s'|s, pi(s)) (c_j(s') + x_j(s'))``.
+
+    Several per-entry costs ``j`` at once (columns of ``entry_costs``, ``(n, k)``), on
+    ``after = U_j = x_j + c_j``: they share the policy, the neighbour reads and the
+    couplings. The cells are numbered in sweep order, the destination 0 (its row of
+    ``after`` must be its entry costs, ``x(D) = 0``, and stays); each sweep runs over
+    ``1 .. n-1`` in that order, and each cell's equation is solved for ``U_j(s)``:
+
+        U_j(s) (1 - coupling) = c_j(s) + sum_m w_m (U_j(n_m) - l_m U_j(s)_old),
+
+    ``l_m`` and ``coupling`` from ``_policy_coupling``. Stops when a sweep's largest
+    change is below ``tolerance``; returns the number of sweeps.
+    """
+    count, costs = after.shape
     for sweep in range(max_sweeps):
         change = 0.0
-        for position in range(order.shape[0]):
-            cell = order[position]
+        for cell in range(1, count):
             move = policy[cell]
-            cost = entry_cost[cell]
-            v0, v1, v2, v3, c0, c1, c2, c3 = _lagged_terms(neighbours, after, cell, False)
+            l0, l1, l2, l3, coupling = _policy_coupling(neighbours, weights,
+                                                        stay_probability, move, cell, lagged)
+            t0, t1, t2, t3 = (neighbours[cell, 0], neighbours[cell, 1], neighbours[cell, 2],
+                              neighbours[cell, 3])
             w0, w1, w2, w3 = (weights[move, 0], weights[move, 1], weights[move, 2],
                               weights[move, 3])
-            coupling = stay_probability + w0 * c0 + w1 * c1 + w2 * c2 + w3 * c3
-            if coupling < 1.0 - 1e-12:
-                value = (cost + w0 * v0 + w1 * v1 + w2 * v2 + w3 * v3) / (1.0 - coupling)
-            else:
-                around = _neighbourhood(neighbours, entry_cost, after, cell, True)
-                value = cost + _solved_move(weights, stay_probability, entry_cost, cell, move,
-                                            0.0, around)
-            change = max(change, abs(value - after[cell]))
-            after[cell] = value
+            for cost in range(costs):
+                here = after[cell, cost]
+                total = (entry_costs[cell, cost] + w0 * (after[t0, cost] - l0 * here)
+                         + w1 * (after[t1, cost] - l1 * here)
+                         + w2 * (after[t2, cost] - l2 * here)
+                         + w3 * (after[t3, cost] - l3 * here))
+                value = total / (1.0 - coupling)
+                change = max(change, abs(value - here))
+                after[cell, cost] = value
         if change < tolerance:
             return sweep + 1
     return max_sweeps
 
 
 @numba.njit(**_JIT)
-def policy_residual(neighbours, weights, stay_probability, entry_cost, order, values,
-                    policy):  # pragma: no cover - compiled
-    """``max |T_pi x - x|`` over ``order`` for the per-entry cost ``entry_cost``."""
+def policy_residuals(neighbours, weights, stay_probability, entry_costs, after, policy,
+                     residuals):  # pragma: no cover - compiled
+    """``residuals[j] = max_s |(T_pi x_j)(s) - x_j(s)|`` over cells ``1 .. n-1``.
+
+    Same numbering and ``after = x + c`` as ``policy_sweeps``.
+    """
+    count, costs = after.shape
+    residuals[:] = 0.0
+    for cell in range(1, count):
+        move = policy[cell]
+        for cost in range(costs):
+            backed = stay_probability * after[cell, cost]
+            for direction in range(4):
+                backed += weights[move, direction] * after[neighbours[cell, direction], cost]
+            # after - c = x: the backup of x is ``backed``; compare with x(s).
+            residuals[cost] = max(residuals[cost],
+                                  abs(backed - (after[cell, cost] - entry_costs[cell, cost])))
+
+
+@numba.njit(**_JIT)
+def generating_sweeps(neighbours, weights, stay_probability, policy, growth, values,
+                      tolerance, max_sweeps):  # pragma: no cover - compiled
+    """Gauss-Seidel sweeps of ``h(s) = z sum_s' P(s'|s, pi(s)) h(s')``, ``h(D) = 1``.
+
+    ``h(s) = E_s[z^T]`` (``T`` the steps to the destination, ``z = growth > 1``): the
+    moment generating function of the arrival time, finite while ``z`` is below the
+    inverse of the decay rate of ``P(T > t)``. Numbered as in ``policy_sweeps``. The
+    analogue of its lagged differences, for a solution that grows geometrically: a
+    neighbour not yet updated enters as ``h(s) * (h(n) / h(s))_old``, its lagged ratio
+    (plain Gauss-Seidel needed 336 sweeps on a random 1000x1000 map). Values that
+    overflow become inf (a valid, useless bound there). Stops when a sweep's largest
+    relative change is below ``tolerance``; returns the number of sweeps.
+    """
+    count = values.shape[0]
+    for sweep in range(max_sweeps):
+        change = 0.0
+        for cell in range(1, count):
+            here = values[cell]
+            if here == np.inf:
+                continue
+            move = policy[cell]
+            coupling = growth * stay_probability
+            total = 0.0
+            for direction in range(4):
+                target = neighbours[cell, direction]
+                weight = growth * weights[move, direction]
+                if target == cell:
+                    coupling += weight
+                elif target > cell:
+                    coupling += weight * (values[target] / here)
+                else:
+                    total += weight * values[target]
+            if coupling > _MAX_LAGGED_COUPLING:  # lagged ratios too large: plain update
+                coupling = growth * stay_probability
+                total = 0.0
+                for direction in range(4):
+                    target = neighbours[cell, direction]
+                    if target == cell:
+                        coupling += growth * weights[move, direction]
+                    else:
+                        total += growth * weights[move, direction] * values[target]
+            value = total / (1.0 - coupling) if coupling < 1.0 else np.inf
+            if not value < 1e300:
+                values[cell] = np.inf
+                continue
+            change = max(change, abs(value - here) / value)
+            values[cell] = value
+        if change < tolerance:
+            return sweep + 1
+    return max_sweeps
+
+
+@numba.njit(**_JIT)
+def generating_residual(neighbours, weights, stay_probability, policy, growth,
+                        values):  # pragma: no cover - compiled
+    """``max_s |z (P_pi h)(s) - h(s)| / h(s)`` over the cells ``1 .. n-1`` with finite h."""
     residual = 0.0
-    for position in range(order.shape[0]):
-        cell = order[position]
-        around = _neighbourhood(neighbours, entry_cost, values, cell)
-        backed = _backed_move(weights, stay_probability, entry_cost, values, cell,
-                              policy[cell], 0.0, around)
-        residual = max(residual, abs(backed - values[cell]))
+    for cell in range(1, values.shape[0]):
+        if values[cell] == np.inf:
+            continue
+        move = policy[cell]
+        backed = stay_probability * values[cell]
+        for direction in range(4):
+            backed += weights[move, direction] * values[neighbours[cell, direction]]
+        residual = max(residual, abs(growth * backed - values[cell]) / values[cell])
     return residual
 
 
 @numba.njit(**_JIT)
 def reach_within(neighbours, weights, stay_probability, policy, destination, start, steps,
-                 negligible, mass, spare):  # pragma: no cover - compiled
-    """Probability of reaching ``destination`` within ``steps`` steps from ``start``.
+                 negligible, generating, log_growth, tolerance, mass,
+                 spare):  # pragma: no cover - compiled
+    """Bounds on the probability of reaching ``destination`` within ``steps`` steps.
 
-    Pushes the state distribution forward over the cells that hold mass (an active
-    list), dropping masses below ``negligible``. Returns ``(probability, dropped)``: the
-    exact answer lies in ``[probability, probability + dropped]``. ``mass`` and
-    ``spare`` are zeroed work arrays of ``num_cells`` floats.
+    Pushes the state distribution forward over the cells that hold mass (a moving
+    wavefront: an active list, so a step costs the cells that hold mass, not the map),
+    dropping masses below ``negligible`` (their total is kept). Every few steps it
+    bounds what the mass left can still add: with ``h(s) = E_s[z^T]`` (``generating``,
+    ``log_growth = log z``; an empty array for none), Markov's inequality on ``z^T``
+    gives ``P_s(T > r) <= h(s) z^-r`` for the ``r`` steps to go, so the mass ``mu`` left
+    arrives in time with probability at least ``sum mu - sum mu h z^-r``. It stops as
+    soon as that tail bound plus the dropped mass is at most ``tolerance`` (or all mass
+    has arrived, or the steps are done).
+
+    Returns ``(lower, width, steps_run)``: the exact probability lies in
+    ``[lower, lower + width]`` (``width`` apart, so that a width far below the
+    probability's last digit still shows). ``mass`` and ``spare`` are zeroed work
+    arrays of ``num_cells`` floats.
     """
     num_cells = policy.shape[0]
     if start == destination:
-        return 1.0, 0.0
+        return 1.0, 0.0, 0
     active = np.empty(num_cells, dtype=np.int64)
     following = np.empty(num_cells, dtype=np.int64)
     listed = np.zeros(num_cells, dtype=np.bool_)
+    bounded = generating.shape[0] == num_cells
     arrived, dropped = 0.0, 0.0
     mass[start] = 1.0
     active[0] = start
     count = 1
-    for _ in range(steps):
+    step = 0
+    while step < steps and count > 0:
+        if step % 16 == 0:
+            left, tail = 0.0, 0.0
+            shrink = np.exp(-(steps - step) * log_growth) if bounded else 1.0
+            for position in range(count):
+                cell = active[position]
+                left += mass[cell]
+                tail += mass[cell] * (generating[cell] * shrink if bounded else 1.0)
+            tail = min(tail, left)
+            if tail + dropped <= tolerance:
+                for position in range(count):
+                    mass[active[position]] = 0.0
+                return arrived + left - tail, tail + dropped, step
+        step += 1
         next_count = 0
         for position in range(count):
             cell = active[position]
             weight = mass[cell]
             mass[cell] = 0.0
             move = policy[cell]
-            for direction in range(5):
-                if direction < 4:
-                    probability = weights[move, direction]
-                    target = neighbours[cell, direction]
-                else:
-                    probability, target = stay_probability, cell
+            spare[cell] += stay_probability * weight
+            if not listed[cell]:
+                listed[cell] = True
+                following[next_count] = cell
+                next_count += 1
+            for direction in range(4):
+                probability = weights[move, direction]
+                target = neighbours[cell, direction]
                 if probability == 0.0:
                     continue
                 if target == destination:
@@ -507,8 +666,6 @@ def reach_within(neighbours, weights, stay_probability, policy, destination, sta
                 active[count] = cell
                 count += 1
         mass, spare = spare, mass
-        if count == 0:
-            break
-    for position in range(count):
+    for position in range(count):  # the mass left did not arrive in time
         mass[active[position]] = 0.0
-    return arrived, dropped
+    return arrived, dropped, step

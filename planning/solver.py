@@ -26,9 +26,14 @@ eps)``: the values are within a relative ``eps / (1 - eps)`` of the optimum, sta
 ``Plan.error_bound``.
 
 Tie-break: the greedy policy takes the move with the smallest Q-value; moves whose Q-values
-are within ``TIE_TOLERANCE`` (relative) of the smallest count as tied, and the first of
-them in ``MOVES`` order (north, south, east, west) wins. This makes the policy
-deterministic and independent of round-off.
+are within ``GREEDY_TIE_TOLERANCE`` (relative) of the smallest count as tied, and the first
+of them in ``MOVES`` order (north, south, east, west) wins. This makes the policy
+deterministic and independent of round-off. The tolerance is tight because every step
+of the policy may lose it: a greedy policy that takes moves up to ``delta`` worse has
+expected costs up to ``delta * E[steps]`` above the values, and on an open floor a
+looser 1e-9 cost 7e-9 relative at 1000x1000, 70 times the residual bound (the policy
+slid along the walls). ``TIE_TOLERANCE`` (looser) is for callers that compare the
+costs of moves computed another way, with more round-off.
 """
 
 from __future__ import annotations
@@ -41,10 +46,13 @@ from navexplain.planning.iteration import converge, slip_tables, use_kernel
 from navexplain.planning.mdp import Action, GridMDP, Objective, SlipKind
 from navexplain.planning.statistics import policy_values
 
-__all__ = ["RESIDUAL_TOLERANCE", "TIE_TOLERANCE", "Plan", "evaluate_policy", "solve"]
+__all__ = ["GREEDY_TIE_TOLERANCE", "RESIDUAL_TOLERANCE", "TIE_TOLERANCE", "Plan", "evaluate_policy",
+           "solve"]
 
-#: Relative tolerance under which two Q-values count as tied.
+#: Relative tolerance under which two move costs count as tied when compared by callers.
 TIE_TOLERANCE = 1e-9
+#: Relative tolerance under which two Q-values tie for the greedy policy (see above).
+GREEDY_TIE_TOLERANCE = 1e-13
 #: Default bound on the Bellman residual (absolute): values within relative 1e-10.
 RESIDUAL_TOLERANCE = 1e-10
 _NO_ACTION = -1
@@ -203,37 +211,40 @@ def _kernel_iteration(mdp: GridMDP, weight: float,
                       tolerance: float) -> tuple[np.ndarray, np.ndarray, float]:
     """Compiled Gauss-Seidel value iteration, certified by the Bellman residual.
 
-    Starting values and sweep order: breadth-first distances for ``w = 0``, otherwise
-    the cheapest deterministic costs (Dijkstra, entering a cell costs ``1 + w crowded``),
-    both divided by the expected progress per step ``p_intended - p_back``.
+    Starting values and sweep order: breadth-first distances divided by the expected
+    progress per step ``p_intended - p_back`` for ``w = 0``; otherwise the costs of the
+    relaxed problem of ``kernels.dijkstra_order`` (expected one-step costs, no slips
+    astray), which is the same for ``w = 0`` but needs a heap.
     """
     from navexplain.planning import kernels
 
     entry_cost = weight * mdp.crowded
+    model = mdp.transition_model
+    tables = slip_tables(model)
+    progress = model.success_probability - model.probability(SlipKind.BACK)
+    progress = progress if progress > 0 else 1.0
     order = np.empty(mdp.num_cells, dtype=np.int64)
     if weight == 0:
         distances = np.empty(mdp.num_cells, dtype=np.int64)
         count = kernels.bfs_order(mdp.neighbours, mdp.free, mdp.destination, distances,
                                   order)
-        values = np.where(distances >= 0, distances, np.inf)
+        values = np.where(distances >= 0, distances / progress, np.inf)
     else:
         values = np.empty(mdp.num_cells)
         count = kernels.dijkstra_order(mdp.neighbours, mdp.free, mdp.destination,
-                                       entry_cost, values, order)
+                                       tables.weights, tables.stay_probability,
+                                       1.0 + entry_cost, progress, values, order)
     _reachable(mdp, np.isfinite(values))
     # Renumber the reachable cells in sweep order, so that a sweep reads memory in order
     # and a cell's neighbours (one level nearer or farther) lie close by: 1.5-2x faster
     # sweeps on large maps than indexing the grid directly.
     order = order[:count]  # the destination first; its value stays 0
-    position = np.full(mdp.num_cells, -1, dtype=np.int64)
-    position[order] = np.arange(count)
+    position = np.full(mdp.num_cells, -1, dtype=np.int32)
+    position[order] = np.arange(count, dtype=np.int32)
     neighbours = position[mdp.neighbours[order]]
     cost = entry_cost[order]
-    model = mdp.transition_model
-    progress = model.success_probability - model.probability(SlipKind.BACK)
-    swept = values[order] / (progress if progress > 0 else 1.0)
+    swept = values[order]
     sweep = np.arange(1, count)
-    tables = slip_tables(model)
     side = model.probability(SlipKind.LEFT)
     equal_split = (model.left_weight == model.right_weight == model.back_weight
                    and model.success_probability > side)
@@ -284,7 +295,7 @@ def _q_values(mdp: GridMDP, values: np.ndarray, weight: float,
 def _greedy(mdp: GridMDP, q_values: np.ndarray, reachable: np.ndarray) -> np.ndarray:
     """The greedy policy with the module's tie-break (first tied move in MOVES order)."""
     best = q_values.min(axis=1, keepdims=True)
-    tied = q_values <= best + TIE_TOLERANCE * np.maximum(1.0, np.abs(best))
+    tied = q_values <= best + GREEDY_TIE_TOLERANCE * np.maximum(1.0, np.abs(best))
     policy = np.argmax(tied, axis=1).astype(np.int8)  # first tied move in MOVES order
     policy[~reachable] = _NO_ACTION
     policy[mdp.destination] = Action.STOP

@@ -21,12 +21,15 @@ from typing import NamedTuple
 
 import numpy as np
 from navexplain.planning.errors import PolicyError
-from navexplain.planning.iteration import converge, slip_tables, use_kernel
+from navexplain.planning.iteration import SlipTables, converge, slip_tables, use_kernel
 from navexplain.planning.mdp import Action, GridMDP
 
 __all__ = [
+    "ARRIVAL_TOLERANCE",
+    "Arrival",
     "RouteStatistics",
     "RouteStep",
+    "arrival",
     "nominal_route",
     "policy_values",
     "reach_probability",
@@ -35,9 +38,20 @@ __all__ = [
 
 _DENSE_LIMIT = 1200  # states up to which a dense direct solve is the fastest exact method
 _RESIDUAL_TOLERANCE = 1e-10
-#: Reach probability on the kernel path drops masses below this; the dropped total is
-#: bounded and is at most ``steps * num_cells * _NEGLIGIBLE_MASS`` (far below 1e-15).
-_NEGLIGIBLE_MASS = 1e-30
+#: The largest error bound of ``arrival`` on the kernel path (the wavefront stops once
+#: the mass left and the masses dropped can change the answer by no more).
+ARRIVAL_TOLERANCE = 1e-12
+#: The wavefront drops masses below this (their total counts in the error bound).
+_NEGLIGIBLE_MASS = 1e-24
+#: The tail bound's ``z = exp(theta)``: ``theta <= _MAX_LOG_GROWTH`` and ``theta * steps
+#: <= _TAIL_EXPONENT``. On a route whose expected steps are two thirds of ``steps``
+#: (twice the nominal steps, 0.75 cells of progress a step) the bound at the start is
+#: about ``e^-100``, and ``E_s[z^T]`` stays below overflow (``e^690``) from every cell
+#: whose expected steps are below 2.3 times ``steps`` (beyond, it counts as infinite).
+_MAX_LOG_GROWTH, _TAIL_EXPONENT = 0.05, 300.0
+#: Sweeps of ``E[z^T]`` stop at this relative change; the bound is used when the
+#: relative residual times ``steps`` is at most 0.1.
+_GENERATING_TOLERANCE, _GENERATING_SWEEPS = 1e-8, 500
 
 
 class RouteStep(NamedTuple):
@@ -116,7 +130,7 @@ def _proper_cells(mdp: GridMDP, policy: np.ndarray,
 
 
 def policy_values(mdp: GridMDP, policy: np.ndarray, entry_cost: np.ndarray,
-                  kernel: bool | None = None) -> np.ndarray:
+                  kernel: bool | None = None, guide: np.ndarray | None = None) -> np.ndarray:
     """Expected total ``entry_cost`` to the destination under ``policy``, for every cell.
 
     Args:
@@ -124,6 +138,8 @@ def policy_values(mdp: GridMDP, policy: np.ndarray, entry_cost: np.ndarray,
         policy: ``(num_cells,)`` ``Action`` codes, -1 where there is none.
         entry_cost: ``(num_cells,)`` non-negative cost of a step that ends in each cell.
         kernel: use the compiled kernel (True), NumPy (False), or decide by map size (None).
+        guide: values that grow along the policy's routes away from the destination (the
+            plan's values): on the kernel path the sweeps follow their order.
 
     Returns:
         ``(num_cells,)`` float array; ``inf`` where the policy is not proper. On the
@@ -131,7 +147,7 @@ def policy_values(mdp: GridMDP, policy: np.ndarray, entry_cost: np.ndarray,
     """
     entry_cost = np.asarray(entry_cost, dtype=np.float64)
     if use_kernel(mdp, kernel):
-        return _kernel_policy_values(mdp, np.asarray(policy, dtype=np.int8), entry_cost)
+        return _kernel_policy_values(mdp, policy, entry_cost[:, None], guide)[:, 0]
     targets = _policy_targets(mdp, policy)
     proper = _proper_cells(mdp, policy, targets)
     inside = proper.copy()
@@ -163,84 +179,152 @@ def policy_values(mdp: GridMDP, policy: np.ndarray, entry_cost: np.ndarray,
     return values
 
 
-def _kernel_policy_values(mdp: GridMDP, policy: np.ndarray,
-                          entry_cost: np.ndarray) -> np.ndarray:
-    """``policy_values`` by compiled Gauss-Seidel sweeps, certified by the residual."""
+class _Numbering(NamedTuple):
+    """The proper cells of a policy renumbered in sweep order, as the kernels read them.
+
+    ``order[i]`` is the cell numbered ``i`` (the destination is 0); ``neighbours`` the
+    renumbered int32 neighbour table (a direction towards a cell outside counts as
+    blocked: the policy gives it probability 0); ``moves`` the policy's moves.
+    """
+
+    order: np.ndarray
+    neighbours: np.ndarray
+    moves: np.ndarray
+    tables: SlipTables
+
+
+def _numbering(mdp: GridMDP, policy: np.ndarray, guide: np.ndarray | None) -> _Numbering:
+    """Number the proper cells of ``policy`` in sweep order, destination first.
+
+    The order is that of ``guide`` (increasing) when given: the plan's values put each
+    cell after the cells its intended move and most slips lead to, so one sweep carries
+    the values most of the way; else by how many intended moves lead to the destination.
+    """
     from navexplain.planning import kernels
 
     tables = slip_tables(mdp.transition_model)
+    policy = np.asarray(policy, dtype=np.int8)
     proper = np.empty(mdp.num_cells, dtype=np.bool_)
     kernels.proper_cells(mdp.neighbours, tables.weights, policy, mdp.destination, proper)
-    acting = np.where(proper, policy, -1).astype(np.int8)
-    depth = np.empty(mdp.num_cells, dtype=np.int64)
-    order = np.empty(mdp.num_cells, dtype=np.int64)
-    count = kernels.policy_order(mdp.neighbours, acting, mdp.destination, depth, order)
-    # Renumber the proper cells in sweep order (the destination first), as the solver
-    # does; a zero-probability direction towards a cell outside counts as blocked.
-    order = order[:count]
-    position = np.full(mdp.num_cells, -1, dtype=np.int64)
-    position[order] = np.arange(count)
+    if guide is not None:
+        cells = np.flatnonzero(proper & (np.arange(mdp.num_cells) != mdp.destination))
+        order = np.concatenate(([mdp.destination],
+                                cells[np.argsort(guide[cells], kind="stable")]))
+    else:
+        acting = np.where(proper, policy, -1).astype(np.int8)
+        depth = np.empty(mdp.num_cells, dtype=np.int64)
+        order = np.empty(mdp.num_cells, dtype=np.int64)
+        count = kernels.policy_order(mdp.neighbours, acting, mdp.destination, depth, order)
+        order = order[:count]
+    position = np.full(mdp.num_cells, -1, dtype=np.int32)
+    position[order] = np.arange(order.size, dtype=np.int32)
     neighbours = position[mdp.neighbours[order]]
-    neighbours = np.where(neighbours >= 0, neighbours, np.arange(count)[:, None])
-    cost = entry_cost[order]
-    moves = acting[order]
-    sweep = np.arange(1, count)
-    after = cost.copy()  # x = 0 to start: after = x + cost
+    neighbours = np.where(neighbours >= 0, neighbours,
+                          np.arange(order.size, dtype=np.int32)[:, None])
+    moves = np.clip(policy[order], 0, 3).astype(np.int8)
+    return _Numbering(order, neighbours, moves, tables)
 
-    def sweeps(change_tolerance: float, max_sweeps: int) -> None:
-        kernels.policy_sweeps(neighbours, tables.weights, tables.stay_probability, cost, sweep,
-                              after, moves, change_tolerance, max_sweeps)
+
+def _kernel_policy_values(mdp: GridMDP, policy: np.ndarray, entry_costs: np.ndarray,
+                          guide: np.ndarray | None) -> np.ndarray:
+    """``policy_values`` for the columns of ``entry_costs`` at once (compiled sweeps).
+
+    Lagged Gauss-Seidel sweeps until the relative residual ``max |T_pi x - x| / max(1,
+    max x)`` of every column is below ``_RESIDUAL_TOLERANCE``; where they stall (a
+    cycle near round-off), plain sweeps finish. Returns ``(num_cells, k)``.
+    """
+    from navexplain.planning import kernels
+
+    numbering = _numbering(mdp, policy, guide)
+    tables, neighbours, moves = numbering.tables, numbering.neighbours, numbering.moves
+    cost = np.ascontiguousarray(entry_costs[numbering.order])
+    after = cost.copy()  # x = 0 to start: after = x + cost
+    residuals = np.empty(cost.shape[1])
+
+    def sweeper(lagged: bool):
+        def sweeps(change_tolerance: float, max_sweeps: int) -> None:
+            kernels.policy_sweeps(neighbours, tables.weights, tables.stay_probability, cost,
+                                  after, moves, change_tolerance, max_sweeps, lagged)
+        return sweeps
 
     def relative_residual() -> float:
         # Relative to the values, as round-off is: entry costs may all be 0 or all be 1.
-        swept = after - cost
-        residual = kernels.policy_residual(neighbours, tables.weights,
-                                           tables.stay_probability, cost, sweep, swept, moves)
-        return residual / max(1.0, float(swept.max(initial=0.0)))
+        kernels.policy_residuals(neighbours, tables.weights, tables.stay_probability, cost,
+                                 after, moves, residuals)
+        scale = np.maximum(1.0, (after - cost).max(axis=0, initial=0.0))
+        return float((residuals / scale).max())
 
-    converge(sweeps, relative_residual, _RESIDUAL_TOLERANCE)
-    values = np.full(mdp.num_cells, np.inf)
-    values[order] = after - cost
-    values[order[0]] = 0.0  # the destination
+    if converge(sweeper(True), relative_residual, _RESIDUAL_TOLERANCE, patience=2,
+                fall=1.0) > _RESIDUAL_TOLERANCE:
+        converge(sweeper(False), relative_residual, _RESIDUAL_TOLERANCE, patience=16)
+    values = np.full((mdp.num_cells, cost.shape[1]), np.inf)
+    values[numbering.order] = after - cost
+    values[mdp.destination] = 0.0
     return values
 
 
 def route_statistics(mdp: GridMDP, policy: np.ndarray, cell: int | None = None,
-                     kernel: bool | None = None) -> RouteStatistics:
+                     kernel: bool | None = None,
+                     guide: np.ndarray | None = None) -> RouteStatistics:
     """E[steps] and E[crowded entries] from ``cell`` (default: the start), and the nominal ones.
 
-    ``kernel`` chooses the compiled or NumPy path as in ``policy_values``.
+    ``kernel`` and ``guide`` (the plan's values, to order the sweeps) as in
+    ``policy_values``; the kernel path evaluates both expectations in one pass.
     """
     cell = mdp.start if cell is None else int(cell)
-    steps = policy_values(mdp, policy, np.ones(mdp.num_cells), kernel)
-    crowded = policy_values(mdp, policy, mdp.crowded, kernel)
+    if use_kernel(mdp, kernel):
+        both = _kernel_policy_values(mdp, policy, np.stack([np.ones(mdp.num_cells),
+                                                            mdp.crowded], axis=1), guide)
+        steps, crowded = both[:, 0], both[:, 1]
+    else:
+        steps = policy_values(mdp, policy, np.ones(mdp.num_cells), kernel)
+        crowded = policy_values(mdp, policy, mdp.crowded, kernel)
     route = nominal_route(mdp, policy, cell)
     nominal_crowded = sum(int(mdp.crowded[step.cell]) for step in route[1:])
     return RouteStatistics(float(steps[cell]), float(crowded[cell]), len(route) - 1,
                            nominal_crowded)
 
 
+class Arrival(NamedTuple):
+    """The probability of arriving within some steps, and how far it can be off.
+
+    The exact probability lies in ``[probability - error_bound, probability +
+    error_bound]``.
+    """
+
+    probability: float
+    error_bound: float
+
+
 def reach_probability(mdp: GridMDP, policy: np.ndarray, steps: int,
                       cell: int | None = None, kernel: bool | None = None) -> float:
     """Probability that the policy reaches the destination within ``steps`` steps from ``cell``.
 
-    The state distribution is pushed forward ``steps`` times (exact; no sampling). The
-    kernel path (large maps) visits only cells that hold probability and drops masses
-    below 1e-30, so its answer is low by less than ``steps * num_cells * 1e-30``.
+    ``arrival(...).probability``; see ``arrival`` for the method and its error bound.
+    """
+    return arrival(mdp, policy, steps, cell, kernel).probability
+
+
+def arrival(mdp: GridMDP, policy: np.ndarray, steps: int, cell: int | None = None,
+            kernel: bool | None = None, guide: np.ndarray | None = None) -> Arrival:
+    """Probability that the policy reaches the destination within ``steps`` steps from ``cell``.
+
+    Small maps push the state distribution forward ``steps`` times (exact). The kernel
+    path (large maps) pushes it over the cells that hold mass only, and stops early
+    once a bound on what the mass left can still change is below ``ARRIVAL_TOLERANCE``:
+    by Markov's inequality, ``P_s(T > r) <= E_s[z^T] / z^r`` for any ``z > 1``, and
+    ``E_s[z^T]`` solves a linear system of the policy (``kernels.generating_sweeps``).
+    On long routes the bound at the start is already tiny (``T`` concentrates near
+    ``E[T]``, far below twice the nominal steps), and nothing is pushed at all. The
+    error bound is exact arithmetic on the dropped masses and that tail bound.
+    ``guide`` orders the sweeps as in ``policy_values``.
     """
     if steps < 0:
         raise ValueError(f"steps must be non-negative, got {steps}")
     origin = mdp.start if cell is None else int(cell)
     if use_kernel(mdp, kernel):
-        from navexplain.planning import kernels
-
-        tables = slip_tables(mdp.transition_model)
-        arrived, _ = kernels.reach_within(
-            mdp.neighbours, tables.weights, tables.stay_probability,
-            np.clip(np.asarray(policy, dtype=np.int64), 0, 3),
-            mdp.destination, origin, int(steps), _NEGLIGIBLE_MASS,
-            np.zeros(mdp.num_cells), np.zeros(mdp.num_cells))
-        return float(arrived)
+        return _kernel_arrival(mdp, np.asarray(policy, dtype=np.int8), int(steps), origin,
+                               guide)
     targets = _policy_targets(mdp, policy)
     distribution = np.zeros(mdp.num_cells)
     distribution[origin] = 1.0
@@ -252,4 +336,37 @@ def reach_probability(mdp: GridMDP, policy: np.ndarray, steps: int,
         for cells, probability in targets:
             moved += np.bincount(cells, weights=probability * active, minlength=mdp.num_cells)
         distribution = moved
-    return float(distribution[mdp.destination])
+    return Arrival(float(distribution[mdp.destination]), 0.0)
+
+
+def _kernel_arrival(mdp: GridMDP, policy: np.ndarray, steps: int, origin: int,
+                    guide: np.ndarray | None) -> Arrival:
+    """``arrival`` on the kernel path: the tail bound, then the wavefront if needed."""
+    from navexplain.planning import kernels
+
+    numbering = _numbering(mdp, policy, guide)
+    tables = numbering.tables
+    # z = e^theta with theta * steps <= _TAIL_EXPONENT: E[z^T] stays far from overflow
+    # wherever the route's mass can be, and z^-steps is small enough to bound the tail.
+    log_growth = min(_MAX_LOG_GROWTH, _TAIL_EXPONENT / max(steps, 1))
+    growth = float(np.exp(log_growth))
+    generating = np.ones(numbering.order.size)
+    kernels.generating_sweeps(numbering.neighbours, tables.weights, tables.stay_probability,
+                              numbering.moves, growth, generating, _GENERATING_TOLERANCE,
+                              _GENERATING_SWEEPS)
+    residual = kernels.generating_residual(numbering.neighbours, tables.weights,
+                                           tables.stay_probability, numbering.moves, growth,
+                                           generating)
+    bound = np.empty(0)
+    if residual * max(steps, 1) <= 0.1:
+        # The relative error of the values is at most about the residual times the
+        # expected steps (E[z^T] is a martingale along the chain), far below 1 here:
+        # twice the values bound E[z^T] from above.
+        bound = np.full(mdp.num_cells, np.inf)
+        bound[numbering.order] = 2.0 * generating
+    lower, width, _ = kernels.reach_within(
+        mdp.neighbours, tables.weights, tables.stay_probability,
+        np.clip(policy.astype(np.int64), 0, 3), mdp.destination, origin, steps,
+        _NEGLIGIBLE_MASS, bound, log_growth, ARRIVAL_TOLERANCE,
+        np.zeros(mdp.num_cells), np.zeros(mdp.num_cells))
+    return Arrival(lower + width / 2, width / 2)

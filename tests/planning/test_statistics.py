@@ -16,11 +16,13 @@ import itertools
 import numpy as np
 import pytest
 from navexplain.planning import (
+    ARRIVAL_TOLERANCE,
     Action,
     GridMDP,
     Objective,
     PolicyError,
     TransitionModel,
+    arrival,
     nominal_route,
     parse_map,
     policy_values,
@@ -61,10 +63,15 @@ def test_reach_probability_of_one_step_corridor(kernel):
 
 @BACKENDS
 def test_reach_probability_is_monotone_and_tends_to_one(kernel, paper_mdp, safest_plan):
-    probabilities = [reach_probability(paper_mdp, safest_plan.policy, steps, kernel=kernel)
-                     for steps in range(0, 200, 5)]
+    arrivals = [arrival(paper_mdp, safest_plan.policy, steps, kernel=kernel)
+                for steps in range(0, 200, 5)]
+    probabilities = [a.probability for a in arrivals]
     assert probabilities[0] == 0.0
-    assert all(b >= a for a, b in itertools.pairwise(probabilities))
+    # Monotone within the stated error bounds (the kernel stops early once the mass
+    # left cannot change the answer by more than its bound).
+    assert all(b.probability + b.error_bound >= a.probability - a.error_bound
+               for a, b in itertools.pairwise(arrivals))
+    assert all(0.0 <= a.error_bound <= ARRIVAL_TOLERANCE for a in arrivals)
     assert probabilities[-1] == pytest.approx(1.0, abs=1e-12)
     assert probabilities[2] < 0.5 < probabilities[4]  # E[steps] is 13.5
 

@@ -25,9 +25,9 @@ from navexplain.planning import (
     Objective,
     Plan,
     RouteStep,
+    arrival,
     load_map,
     nominal_route,
-    reach_probability,
     route_statistics,
     solve,
 )
@@ -61,12 +61,15 @@ def plan_document(plan: Plan) -> dict:
     (``[{"cell": int, "action": str}]``, ending with the destination and ``stop``),
     ``expected_steps``, ``expected_crowded``, ``expected_cost`` (the objective's value at
     the start), ``nominal_steps``, ``nominal_crowded`` and ``reach_probability`` (of
-    arriving within twice the nominal route's number of steps).
+    arriving within twice the nominal route's number of steps: ``within_steps``,
+    ``probability`` and its ``error_bound``, the exact value lying within it).
     """
     mdp = plan.mdp
     route = nominal_route(mdp, plan.policy)
-    statistics = route_statistics(mdp, plan.policy)
+    # The plan's values order the evaluation sweeps (each cell after those its moves lead to).
+    statistics = route_statistics(mdp, plan.policy, guide=plan.values)
     within = 2 * statistics.nominal_steps
+    arrives = arrival(mdp, plan.policy, within, guide=plan.values)
     return {
         "map": mdp.grid_map.name,
         "objective": plan.objective.value,
@@ -81,7 +84,8 @@ def plan_document(plan: Plan) -> dict:
         "nominal_crowded": statistics.nominal_crowded,
         "reach_probability": {
             "within_steps": within,
-            "probability": reach_probability(mdp, plan.policy, within),
+            "probability": arrives.probability,
+            "error_bound": arrives.error_bound,
         },
     }
 
