@@ -54,7 +54,7 @@ def use_kernel(mdp: GridMDP, kernel: bool | None) -> bool:
 
 
 def converge(sweeps, residual, tolerance: float, patience: int = 8,
-             fall: float = 0.5) -> float:
+             fall: float = 0.5, per_check: int = SWEEPS_PER_CHECK) -> float:
     """Sweep until ``residual()`` is at most ``tolerance``, checking every few sweeps.
 
     Args:
@@ -66,6 +66,7 @@ def converge(sweeps, residual, tolerance: float, patience: int = 8,
         patience: give up after this many checks in a row without progress.
         fall: progress means a residual below ``fall`` times the best so far (0.5: it
             halved; 1.0: any new minimum).
+        per_check: the most sweeps between two residual checks.
 
     Returns:
         The last residual. It exceeds ``tolerance`` only when the iteration stalled (at
@@ -74,7 +75,7 @@ def converge(sweeps, residual, tolerance: float, patience: int = 8,
     """
     change_tolerance, best, stalled = tolerance / 2, np.inf, 0
     while True:
-        sweeps(change_tolerance, SWEEPS_PER_CHECK)
+        sweeps(change_tolerance, per_check)
         current = residual()
         if current <= tolerance:
             return current

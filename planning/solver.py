@@ -56,6 +56,9 @@ GREEDY_TIE_TOLERANCE = 1e-13
 #: Default bound on the Bellman residual (absolute): values within relative 1e-10.
 RESIDUAL_TOLERANCE = 1e-10
 _NO_ACTION = -1
+#: The lagged sweeps give way to plain ones once their residual has not halved in this
+#: many checks of this many sweeps each (see ``_kernel_iteration``).
+_LAGGED_PATIENCE, _LAGGED_SWEEPS_PER_CHECK = 2, 8
 
 
 @dataclass(frozen=True, eq=False)
@@ -264,9 +267,11 @@ def _kernel_iteration(mdp: GridMDP, weight: float,
         return kernels.bellman_residual(neighbours, tables.weights, tables.stay_probability,
                                         cost, sweep, after - cost, q_swept)
 
-    # A cycle of the lagged sweeps shows as a residual that stops reaching new minima; a
-    # slow start does not (safest on random maps falls slowly, then fast).
-    residual = converge(sweeps, bellman_residual, tolerance, patience=2, fall=1.0)
+    # A cycle of the lagged sweeps shows as a residual that stops halving: checked every
+    # few sweeps, so that little is spent in the cycle (on a 600x600 open floor the
+    # lagged sweeps stalled at 5e-5 and 4 of 8 seconds went on 256 sweeps of the cycle).
+    residual = converge(sweeps, bellman_residual, tolerance, patience=_LAGGED_PATIENCE,
+                        fall=0.5, per_check=_LAGGED_SWEEPS_PER_CHECK)
     if residual > tolerance:  # the lagged sweeps cycle near ties: finish with plain ones
         residual = converge(
             lambda change_tolerance, max_sweeps: kernels.optimal_sweeps(
