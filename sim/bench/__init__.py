@@ -22,6 +22,7 @@ from dataclasses import dataclass
 from typing import NamedTuple, TextIO
 
 import numpy as np
+from navexplain.sim.bench.maps import KINDS
 
 __all__ = ["DEFAULT_SIZES", "SECTIONS", "BenchOptions", "Row", "format_row", "run_sections",
            "verdict"]
@@ -43,6 +44,7 @@ class BenchOptions:
             cap inside their section, stated in the table).
         seed: the seed of every random map.
         repeat: runs per measurement (the fastest is reported); None: by size.
+        kinds: the planning map kinds (``navexplain.sim.bench.maps.KINDS``).
     """
 
     sizes: tuple[int, ...] = DEFAULT_SIZES
@@ -50,6 +52,7 @@ class BenchOptions:
     peer_max_size: int = 500
     seed: int = 0
     repeat: int | None = None
+    kinds: tuple[str, ...] = KINDS
 
 
 class Row(NamedTuple):
@@ -77,7 +80,7 @@ def verdict(met: bool) -> str:
     return "met" if met else "MISSED"
 
 
-_COLUMNS = (("case", 24), ("size", 11), ("time", 10), ("peak MiB", 9), ("goal", 18),
+_COLUMNS = (("case", 32), ("size", 11), ("time", 10), ("peak MiB", 9), ("goal", 18),
             ("note", 0))
 
 
@@ -112,7 +115,8 @@ def run_sections(names: Iterable[str], options: BenchOptions, as_json: bool,
         "machine": {"python": platform.python_version(), "numpy": np.__version__,
                     "processor": platform.machine(), "system": platform.system()},
         "options": {"sizes": list(options.sizes), "peers": options.peers,
-                    "peer_max_size": options.peer_max_size, "seed": options.seed},
+                    "peer_max_size": options.peer_max_size, "seed": options.seed,
+                    "kinds": list(options.kinds)},
         "sections": [],
     }
     for name in names:

@@ -1,13 +1,17 @@
-"""Planning benchmarks: model build plus exact solve on random N x N maps, and the peers.
+"""Planning benchmarks: model build plus exact solve on N x N maps of every kind, and peers.
 
-Maps: ``random_map(N, seed)``, 20% obstacles and 10% crowded cells drawn independently
-per cell with ``numpy.random.default_rng(seed)``; the destination in the bottom-right
-corner, the start the free cell nearest the top-left corner that can reach it.
+Maps: ``navexplain.sim.bench.maps`` (``random``: 20% obstacles and 10% crowded cells
+drawn independently with the run's seed; ``open``: no obstacles, many exact ties;
+``maze``: a seeded recursive-backtracker maze; ``band``: a crowded band that the safest
+route goes round). The destination is in the bottom-right corner.
 
 Measured: plan time = ``GridMDP(map)`` + ``solve(mdp, objective)``, the fastest of a few
 runs inside this warm process (the compiled kernels are warmed up first), and the peak
-memory of one more run by ``tracemalloc``. The peers (``navexplain.sim.bench.peers``) plan the same
-MDP; their chosen moves are checked against our Q-values.
+memory of one more run by ``tracemalloc`` (skipped at N >= 1000 for the kinds other than
+random, where it would cost another long solve). The peers
+(``navexplain.sim.bench.peers``) plan the same MDP, each in a process of its own; their
+values at the start are compared with ours to 1e-9 relative and their chosen moves
+are checked against our Q-values.
 """
 
 from __future__ import annotations
@@ -17,39 +21,24 @@ import tracemalloc
 from collections.abc import Iterator
 
 import numpy as np
-from navexplain.planning import CellKind, GridMap, GridMDP, Objective, solve
+from navexplain.planning import GridMap, GridMDP, Objective, solve
 from navexplain.sim.bench import BenchOptions, Row, verdict
+from navexplain.sim.bench.maps import make_map
 
-__all__ = ["GOALS", "MEMORY_GOAL_MIB", "TITLE", "plan_once", "random_map", "rows"]
+__all__ = ["GOALS", "MEMORY_GOAL_MIB", "PEER_SPEEDUP_GOAL", "TITLE", "plan_once", "rows"]
 
-TITLE = "plan time = GridMDP build + exact solve (residual <= 1e-10), random N x N maps"
+TITLE = ("plan time = GridMDP build + exact solve (residual <= 1e-10), N x N maps: "
+         "random, open floor, maze, crowded band")
 
-#: (N, objective) -> plan-time goal in seconds, from the issue.
-GOALS = {(200, "shortest"): 0.02, (500, "shortest"): 0.2, (500, "safest"): 2.0,
-         (1000, "shortest"): 1.5}
-#: Peak-memory goal at N = 1000, in MiB.
+#: (kind, N, objective) -> plan-time goal in seconds, from the issues (None: any kind or
+#: objective).
+GOALS = {("random", 200, "shortest"): 0.02, ("random", 500, "shortest"): 0.2,
+         ("random", 500, "safest"): 2.0, (None, 1000, None): 1.0}
+#: Peak-memory goal at N = 1000 (random, shortest), in MiB.
 MEMORY_GOAL_MIB = 512
-OBSTACLE_SHARE, CROWDED_SHARE = 0.2, 0.1
+#: At N = 500 ours should solve at least this many times faster than Storm, every case.
+PEER_SPEEDUP_GOAL = 50.0
 _OBJECTIVES = (Objective.SHORTEST, Objective.SAFEST)
-
-
-def random_map(size: int, seed: int) -> GridMap:
-    """A seeded random ``size`` x ``size`` map (see the module docstring)."""
-    rng = np.random.default_rng(seed)
-    draw = rng.random((size, size))
-    kinds = np.full((size, size), CellKind.CORRIDOR, dtype=np.uint8)
-    kinds[draw < OBSTACLE_SHARE + CROWDED_SHARE] = CellKind.CROWDED
-    kinds[draw < OBSTACLE_SHARE] = CellKind.OBSTACLE
-    kinds[-1, -1] = CellKind.DESTINATION
-    kinds[0, 0] = CellKind.START
-    distances = GridMDP(GridMap(kinds.copy())).distances_to_destination().reshape(size, size)
-    if distances[0, 0] < 0:  # the corner is cut off: start from the nearest reachable cell
-        rows, cols = np.nonzero(distances >= 0)
-        nearest = int(np.argmin(rows + cols))
-        kinds[0, 0] = CellKind.CORRIDOR
-        kinds[rows[nearest], cols[nearest]] = CellKind.START
-    return GridMap(kinds, name=f"random-{size}-seed-{seed}",
-                   description=f"random {size}x{size}: 20% obstacles, 10% crowded")
 
 
 def plan_once(grid_map: GridMap, objective: Objective, kernel: bool | None = None):
@@ -76,26 +65,34 @@ def _peak_mib(grid_map: GridMap, objective: Objective) -> float:
         tracemalloc.stop()
 
 
-def _goal(size: int, objective: Objective, seconds: float, peak: float) -> str:
+def _time_goal(kind: str, size: int, objective: Objective) -> float | None:
+    """The plan-time goal of a case, if it has one."""
+    for key in ((kind, size, objective.value), (None, size, None)):
+        if key in GOALS:
+            return GOALS[key]
+    return None
+
+
+def _goal(kind: str, size: int, objective: Objective, seconds: float,
+          peak: float | None) -> str:
     """The goal text of a row, with met / missed."""
     parts = []
-    limit = GOALS.get((size, objective.value))
+    limit = _time_goal(kind, size, objective)
     if limit is not None:
         parts.append(f"< {limit:g} s: {verdict(seconds < limit)}")
-    if size == 1000 and objective is Objective.SHORTEST:
-        parts.append(f"< {MEMORY_GOAL_MIB} MiB: "
-                     f"{verdict(peak < MEMORY_GOAL_MIB)}")
+    if size == 1000 and kind == "random" and objective is Objective.SHORTEST and peak:
+        parts.append(f"< {MEMORY_GOAL_MIB} MiB: {verdict(peak < MEMORY_GOAL_MIB)}")
     return "; ".join(parts)
 
 
 def _warm_up() -> None:
     """Compile (or load from cache) the kernels, so no row pays Numba's start-up."""
     for objective in _OBJECTIVES:
-        plan_once(random_map(12, 0), objective, kernel=True)
+        plan_once(make_map("random", 12, 0), objective, kernel=True)
 
 
 def rows(options: BenchOptions) -> Iterator[Row]:
-    """Our plan times and memory for every size and objective, then the peers'."""
+    """Our plan times and memory for every size, kind and objective, then the peers'."""
     started = time.perf_counter()
     _warm_up()
     yield Row("warm-up", "12x12", time.perf_counter() - started,
@@ -105,20 +102,31 @@ def rows(options: BenchOptions) -> Iterator[Row]:
 
         yield from peers.availability()
     for size in options.sizes:
-        grid_map = random_map(size, options.seed)
-        for objective in _OBJECTIVES:
-            runs = [plan_once(grid_map, objective) for _ in range(_repeats(size, options))]
-            times = [seconds for seconds, _ in runs]
-            plan = runs[-1][1]
-            del runs
-            peak = _peak_mib(grid_map, objective)
-            seconds = min(times)
-            free = int(plan.mdp.free.sum())
-            reachable = int(np.isfinite(plan.values).sum())
-            yield Row(f"navexplain {objective.value}", f"{size}x{size}", seconds, peak,
-                      _goal(size, objective, seconds, peak),
-                      f"best of {len(times)}; {reachable} of {free} free cells reach D; "
-                      f"V(start) {plan.values[plan.mdp.start]:.6g}; "
-                      f"error <= {plan.error_bound:.1e} (relative)")
-            if options.peers:
-                yield from peers.compare(plan, seconds, options)
+        for kind in options.kinds:
+            grid_map = make_map(kind, size, options.seed)
+            for objective in _OBJECTIVES:
+                yield from _case_rows(kind, grid_map, objective, options)
+
+
+def _case_rows(kind: str, grid_map: GridMap, objective: Objective,
+               options: BenchOptions) -> Iterator[Row]:
+    """Our row for one map and objective, then the peers' rows."""
+    size = grid_map.num_rows
+    runs = [plan_once(grid_map, objective) for _ in range(_repeats(size, options))]
+    times = [seconds for seconds, _ in runs]
+    plan = runs[-1][1]
+    del runs
+    peak = _peak_mib(grid_map, objective) if size < 1000 or kind == "random" else None
+    seconds = min(times)
+    free = int(plan.mdp.free.sum())
+    reachable = int(np.isfinite(plan.values).sum())
+    yield Row(f"navexplain {kind} {objective.value}", f"{size}x{size}", seconds, peak,
+              _goal(kind, size, objective, seconds, peak),
+              f"best of {len(times)}; {reachable} of {free} free cells reach D; "
+              f"V(start) {plan.values[plan.mdp.start]:.12g}; "
+              f"error <= {plan.error_bound:.1e} (relative)")
+    if options.peers:
+        from navexplain.sim.bench import peers
+
+        goal = PEER_SPEEDUP_GOAL if size == 500 else None
+        yield from peers.compare(plan, seconds, options, kind, goal)

@@ -37,7 +37,7 @@ from navexplain.planning import (
     solve,
 )
 from navexplain.planning.solver import RESIDUAL_TOLERANCE
-from navexplain.sim.bench.planning import random_map
+from navexplain.sim.bench.maps import make_map
 
 BACKENDS = pytest.mark.parametrize("kernel", [False, True], ids=["numpy", "kernel"])
 
@@ -135,7 +135,7 @@ def test_a_tolerance_outside_zero_one_is_refused(paper_mdp):
 ], ids=["default", "unequal-split", "no-right-slip"])
 @pytest.mark.parametrize("objective", list(Objective), ids=lambda o: o.value)
 def test_kernel_and_numpy_agree_on_random_maps(model, objective):
-    mdp = GridMDP(random_map(23, seed=5), model)
+    mdp = GridMDP(make_map("random", 23, 5), model)
     compiled = solve(mdp, objective, kernel=True)
     reference = solve(mdp, objective, kernel=False)
     reachable = np.isfinite(reference.values)

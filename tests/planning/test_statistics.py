@@ -30,7 +30,7 @@ from navexplain.planning import (
     route_statistics,
     solve,
 )
-from navexplain.sim.bench.planning import random_map
+from navexplain.sim.bench.maps import make_map
 
 BACKENDS = pytest.mark.parametrize("kernel", [False, True], ids=["numpy", "kernel"])
 EAST, WEST, STOP = int(Action.EAST), int(Action.WEST), int(Action.STOP)
@@ -100,7 +100,7 @@ def test_a_policy_trapped_by_a_wall_has_infinite_cost(kernel):
 @BACKENDS
 @pytest.mark.parametrize("objective", list(Objective), ids=lambda o: o.value)
 def test_backends_agree_on_random_maps(kernel, objective):
-    mdp = GridMDP(random_map(36, seed=3))
+    mdp = GridMDP(make_map("random", 36, 3))
     plan = solve(mdp, objective)
     reference = policy_values(mdp, plan.policy, mdp.crowded, kernel=False)
     values = policy_values(mdp, plan.policy, mdp.crowded, kernel=kernel)
