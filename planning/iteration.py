@@ -12,8 +12,8 @@ from typing import NamedTuple
 import numpy as np
 from navexplain.planning.mdp import MOVES, GridMDP, SlipKind, TransitionModel
 
-__all__ = ["KERNEL_MIN_CELLS", "SWEEPS_PER_CHECK", "SlipTables", "converge", "slip_tables",
-           "use_kernel"]
+__all__ = ["KERNEL_MIN_CELLS", "LAGGED_PATIENCE", "LAGGED_SWEEPS_PER_CHECK", "SWEEPS_PER_CHECK",
+           "SlipTables", "converge", "lagged_then_plain", "slip_tables", "use_kernel"]
 
 #: Maps with at least this many cells use the compiled kernels (Numba); smaller maps
 #: never import Numba, so they start fast.
@@ -22,6 +22,12 @@ KERNEL_MIN_CELLS = 1024
 #: round-off above a tight tolerance long after the residual is met (seen on open maps
 #: from 300x300), so the iteration never sweeps blind for long.
 SWEEPS_PER_CHECK = 64
+#: Lagged sweeps (see ``kernels``) give way to plain ones once their residual has not
+#: halved in ``LAGGED_PATIENCE`` checks of ``LAGGED_SWEEPS_PER_CHECK`` sweeps each:
+#: near exact ties they settle into a cycle a little off the fixed point, and checking
+#: often keeps the sweeps spent in it few (on a 600x600 open floor, half of an 8 s
+#: solve went on 256 sweeps of the cycle with 64 sweeps a check).
+LAGGED_PATIENCE, LAGGED_SWEEPS_PER_CHECK = 2, 8
 _SIDEWAYS = (SlipKind.INTENDED, SlipKind.LEFT, SlipKind.RIGHT, SlipKind.BACK)
 
 
@@ -83,3 +89,18 @@ def converge(sweeps, residual, tolerance: float, patience: int = 8,
         if stalled >= patience:
             return current
         change_tolerance /= 4
+
+
+def lagged_then_plain(sweeps, residual, tolerance: float, patience: int = 16) -> float:
+    """Converge with lagged sweeps while they halve the residual, then with plain ones.
+
+    ``sweeps(lagged, change_tolerance, max_sweeps)`` runs the kernel's sweeps;
+    ``patience`` is that of the plain sweeps; the rest as in ``converge``. Returns the
+    last residual.
+    """
+    reached = converge(lambda change, most: sweeps(True, change, most), residual, tolerance,
+                       patience=LAGGED_PATIENCE, fall=0.5, per_check=LAGGED_SWEEPS_PER_CHECK)
+    if reached <= tolerance:
+        return reached
+    return converge(lambda change, most: sweeps(False, change, most), residual, tolerance,
+                    patience=patience)

@@ -42,7 +42,7 @@ from dataclasses import dataclass
 
 import numpy as np
 from navexplain.planning.errors import PolicyError, UnreachableDestinationError
-from navexplain.planning.iteration import converge, slip_tables, use_kernel
+from navexplain.planning.iteration import lagged_then_plain, slip_tables, use_kernel
 from navexplain.planning.mdp import Action, GridMDP, Objective, SlipKind
 from navexplain.planning.statistics import policy_values
 
@@ -56,9 +56,6 @@ GREEDY_TIE_TOLERANCE = 1e-13
 #: Default bound on the Bellman residual (absolute): values within relative 1e-10.
 RESIDUAL_TOLERANCE = 1e-10
 _NO_ACTION = -1
-#: The lagged sweeps give way to plain ones once their residual has not halved in this
-#: many checks of this many sweeps each (see ``_kernel_iteration``).
-_LAGGED_PATIENCE, _LAGGED_SWEEPS_PER_CHECK = 2, 8
 
 
 @dataclass(frozen=True, eq=False)
@@ -254,30 +251,22 @@ def _kernel_iteration(mdp: GridMDP, weight: float,
     q_swept = np.empty((count, 4))
     after = swept + cost
 
-    def sweeps(change_tolerance: float, max_sweeps: int) -> None:
-        if equal_split:
+    def sweeps(lagged: bool, change_tolerance: float, max_sweeps: int) -> None:
+        if equal_split and lagged:
             kernels.equal_split_sweeps(neighbours, tables.weights, model.success_probability,
                                        side, tables.stay_probability, cost, sweep, after,
                                        change_tolerance, max_sweeps)
         else:
             kernels.optimal_sweeps(neighbours, tables.weights, tables.stay_probability,
-                                   cost, sweep, after, change_tolerance, max_sweeps)
+                                   cost, sweep, after, change_tolerance, max_sweeps, lagged)
 
     def bellman_residual() -> float:
         return kernels.bellman_residual(neighbours, tables.weights, tables.stay_probability,
                                         cost, sweep, after - cost, q_swept)
 
-    # A cycle of the lagged sweeps shows as a residual that stops halving: checked every
-    # few sweeps, so that little is spent in the cycle (on a 600x600 open floor the
-    # lagged sweeps stalled at 5e-5 and 4 of 8 seconds went on 256 sweeps of the cycle).
-    residual = converge(sweeps, bellman_residual, tolerance, patience=_LAGGED_PATIENCE,
-                        fall=0.5, per_check=_LAGGED_SWEEPS_PER_CHECK)
-    if residual > tolerance:  # the lagged sweeps cycle near ties: finish with plain ones
-        residual = converge(
-            lambda change_tolerance, max_sweeps: kernels.optimal_sweeps(
-                neighbours, tables.weights, tables.stay_probability, cost, sweep, after,
-                change_tolerance, max_sweeps, False),
-            bellman_residual, tolerance, patience=16)
+    # The lagged sweeps cycle a little off the fixed point near exact ties (open
+    # floors); plain sweeps finish from there (``iteration.lagged_then_plain``).
+    residual = lagged_then_plain(sweeps, bellman_residual, tolerance)
     swept = after - cost
     values = np.full(mdp.num_cells, np.inf)
     values[order] = swept

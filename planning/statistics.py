@@ -21,7 +21,12 @@ from typing import NamedTuple
 
 import numpy as np
 from navexplain.planning.errors import PolicyError
-from navexplain.planning.iteration import SlipTables, converge, slip_tables, use_kernel
+from navexplain.planning.iteration import (
+    SlipTables,
+    lagged_then_plain,
+    slip_tables,
+    use_kernel,
+)
 from navexplain.planning.mdp import Action, GridMDP
 
 __all__ = [
@@ -38,6 +43,12 @@ __all__ = [
 
 _DENSE_LIMIT = 1200  # states up to which a dense direct solve is the fastest exact method
 _RESIDUAL_TOLERANCE = 1e-10
+#: The kernel path's relative residual bound. The certified error, residual times
+#: E[steps], is loose; in practice the error follows the residual, and at 1e-10 the
+#: expected steps of a 29x29 maze's shortest policy missed its value by 2.4e-10
+#: relative, eight times the plan's error bound. At 1e-13 (near round-off) they agree
+#: to the plan's bound, for about a third more sweeps.
+_KERNEL_RESIDUAL_TOLERANCE = 1e-13
 #: The largest error bound of ``arrival`` on the kernel path (the wavefront stops once
 #: the mass left and the masses dropped can change the answer by no more).
 ARRIVAL_TOLERANCE = 1e-12
@@ -51,7 +62,7 @@ _NEGLIGIBLE_MASS = 1e-24
 _MAX_LOG_GROWTH, _TAIL_EXPONENT = 0.05, 300.0
 #: Sweeps of ``E[z^T]`` stop at this relative change; the bound is used when the
 #: relative residual times ``steps`` is at most 0.1.
-_GENERATING_TOLERANCE, _GENERATING_SWEEPS = 1e-8, 500
+_GENERATING_TOLERANCE, _GENERATING_SWEEPS = 1e-7, 500
 
 
 class RouteStep(NamedTuple):
@@ -143,7 +154,8 @@ def policy_values(mdp: GridMDP, policy: np.ndarray, entry_cost: np.ndarray,
 
     Returns:
         ``(num_cells,)`` float array; ``inf`` where the policy is not proper. On the
-        kernel path every entry is within ``1e-10 * max(1, max x) * E[steps]`` of exact.
+        kernel path every entry is within ``r * max(1, max x) * E[steps]`` of exact, ``r``
+        the residual reached (at most 1e-13 unless round-off stops it first).
     """
     entry_cost = np.asarray(entry_cost, dtype=np.float64)
     if use_kernel(mdp, kernel):
@@ -193,6 +205,12 @@ class _Numbering(NamedTuple):
     tables: SlipTables
 
 
+#: The last numbering made, by its inputs' key: ``plan`` asks for the statistics and
+#: then the arrival probability of one policy, and the sort of a million cells is
+#: worth doing once.
+_LAST_NUMBERING: list = [None, None]
+
+
 def _numbering(mdp: GridMDP, policy: np.ndarray, guide: np.ndarray | None) -> _Numbering:
     """Number the proper cells of ``policy`` in sweep order, destination first.
 
@@ -200,10 +218,20 @@ def _numbering(mdp: GridMDP, policy: np.ndarray, guide: np.ndarray | None) -> _N
     cell after the cells its intended move and most slips lead to, so one sweep carries
     the values most of the way; else by how many intended moves lead to the destination.
     """
+    policy = np.asarray(policy, dtype=np.int8)
+    key = (id(mdp), hash(policy.tobytes()), None if guide is None else hash(guide.tobytes()))
+    if _LAST_NUMBERING[0] != key:
+        _LAST_NUMBERING[:] = [None, None]  # free the old one before making the next
+        _LAST_NUMBERING[:] = [key, _new_numbering(mdp, policy, guide)]
+    return _LAST_NUMBERING[1]
+
+
+def _new_numbering(mdp: GridMDP, policy: np.ndarray,
+                   guide: np.ndarray | None) -> _Numbering:
+    """``_numbering`` without the memo."""
     from navexplain.planning import kernels
 
     tables = slip_tables(mdp.transition_model)
-    policy = np.asarray(policy, dtype=np.int8)
     proper = np.empty(mdp.num_cells, dtype=np.bool_)
     kernels.proper_cells(mdp.neighbours, tables.weights, policy, mdp.destination, proper)
     if guide is not None:
@@ -230,8 +258,9 @@ def _kernel_policy_values(mdp: GridMDP, policy: np.ndarray, entry_costs: np.ndar
     """``policy_values`` for the columns of ``entry_costs`` at once (compiled sweeps).
 
     Lagged Gauss-Seidel sweeps until the relative residual ``max |T_pi x - x| / max(1,
-    max x)`` of every column is below ``_RESIDUAL_TOLERANCE``; where they stall (a
-    cycle near round-off), plain sweeps finish. Returns ``(num_cells, k)``.
+    max x)`` of every column is below ``_KERNEL_RESIDUAL_TOLERANCE`` (or stalls at
+    round-off); where the lagged sweeps stall, plain sweeps finish
+    (``iteration.lagged_then_plain``). Returns ``(num_cells, k)``.
     """
     from navexplain.planning import kernels
 
@@ -241,11 +270,9 @@ def _kernel_policy_values(mdp: GridMDP, policy: np.ndarray, entry_costs: np.ndar
     after = cost.copy()  # x = 0 to start: after = x + cost
     residuals = np.empty(cost.shape[1])
 
-    def sweeper(lagged: bool):
-        def sweeps(change_tolerance: float, max_sweeps: int) -> None:
-            kernels.policy_sweeps(neighbours, tables.weights, tables.stay_probability, cost,
-                                  after, moves, change_tolerance, max_sweeps, lagged)
-        return sweeps
+    def sweeps(lagged: bool, change_tolerance: float, max_sweeps: int) -> None:
+        kernels.policy_sweeps(neighbours, tables.weights, tables.stay_probability, cost,
+                              after, moves, change_tolerance, max_sweeps, lagged)
 
     def relative_residual() -> float:
         # Relative to the values, as round-off is: entry costs may all be 0 or all be 1.
@@ -254,9 +281,7 @@ def _kernel_policy_values(mdp: GridMDP, policy: np.ndarray, entry_costs: np.ndar
         scale = np.maximum(1.0, (after - cost).max(axis=0, initial=0.0))
         return float((residuals / scale).max())
 
-    if converge(sweeper(True), relative_residual, _RESIDUAL_TOLERANCE, patience=2,
-                fall=1.0) > _RESIDUAL_TOLERANCE:
-        converge(sweeper(False), relative_residual, _RESIDUAL_TOLERANCE, patience=16)
+    lagged_then_plain(sweeps, relative_residual, _KERNEL_RESIDUAL_TOLERANCE, patience=4)
     values = np.full((mdp.num_cells, cost.shape[1]), np.inf)
     values[numbering.order] = after - cost
     values[mdp.destination] = 0.0

@@ -1,0 +1,138 @@
+"""Regression tests per map kind of the benchmark (random, open floor, maze, crowded band).
+
+At sizes that run in seconds, on the compiled path (``kernel=True``, what large maps
+use) against the plain NumPy solver and the full propagation of the arrival
+probability: the values, the statistics of the policy, exact ties on an open floor,
+and the wavefront's error bound.
+"""
+
+import numpy as np
+import pytest
+from navexplain.planning import (
+    ARRIVAL_TOLERANCE,
+    Action,
+    GridMDP,
+    Objective,
+    arrival,
+    nominal_route,
+    policy_values,
+    route_statistics,
+    solve,
+)
+from navexplain.sim.bench.maps import KINDS, make_map
+
+OBJECTIVES = pytest.mark.parametrize("objective", [Objective.SHORTEST, Objective.SAFEST],
+                                     ids=lambda o: o.value)
+KIND = pytest.mark.parametrize("kind", KINDS)
+
+
+@pytest.fixture(scope="module")
+def plans():
+    """``(kind, objective) -> (compiled plan, NumPy plan)`` on 29x29 maps."""
+    solved = {}
+    for kind in KINDS:
+        mdp = GridMDP(make_map(kind, 29, seed=4))
+        for objective in (Objective.SHORTEST, Objective.SAFEST):
+            solved[kind, objective] = (solve(mdp, objective, kernel=True),
+                                       solve(mdp, objective, kernel=False))
+    return solved
+
+
+@KIND
+@OBJECTIVES
+def test_compiled_values_agree_with_the_plain_solver(plans, kind, objective):
+    compiled, plain = plans[kind, objective]
+    reachable = np.isfinite(plain.values)
+    assert np.array_equal(reachable, np.isfinite(compiled.values))
+    bound = compiled.error_bound + plain.error_bound
+    difference = np.abs(compiled.values[reachable] - plain.values[reachable])
+    assert np.all(difference <= bound * plain.values[reachable] + 1e-12)
+
+
+@KIND
+@OBJECTIVES
+def test_the_policy_costs_what_the_values_say(plans, kind, objective):
+    # E[steps] + w E[crowded] of the greedy policy, evaluated on its own, is the plan's
+    # value at the start to the plan's error bound (the tie-break loses nothing).
+    compiled, _ = plans[kind, objective]
+    mdp = compiled.mdp
+    statistics = route_statistics(mdp, compiled.policy, kernel=True, guide=compiled.values)
+    cost = statistics.expected_steps + compiled.crowd_weight * statistics.expected_crowded
+    value = compiled.values[mdp.start]
+    assert abs(cost - value) <= 2 * compiled.error_bound * value + 1e-12
+    exact = route_statistics(mdp, compiled.policy, kernel=False)
+    assert statistics.expected_steps == pytest.approx(exact.expected_steps, rel=1e-9)
+    assert statistics.expected_crowded == pytest.approx(exact.expected_crowded, rel=1e-9,
+                                                        abs=1e-12)
+
+
+@pytest.mark.parametrize("kernel", [False, True], ids=["numpy", "kernel"])
+def test_exact_ties_on_an_open_floor_go_to_the_first_move(kernel):
+    # The open floor is symmetric under transposition, which swaps south and east (the
+    # destination is the bottom-right corner): on the diagonal both tie exactly, and
+    # south, the first of them in MOVES order, must win in every diagonal cell.
+    size = 33
+    mdp = GridMDP(make_map("open", size))
+    plan = solve(mdp, Objective.SHORTEST, kernel=kernel)
+    values = plan.values.reshape(size, size)
+    assert np.allclose(values, values.T, rtol=2 * plan.error_bound, atol=1e-12)
+    diagonal = [mdp.grid_map.cell(i, i) for i in range(size - 1)]
+    assert {Action(int(plan.policy[cell])) for cell in diagonal} == {Action.SOUTH}
+    q_values = plan.q_values[diagonal]
+    assert np.allclose(q_values[:, Action.SOUTH], q_values[:, Action.EAST], rtol=1e-9)
+    # Every cell has a move, and none steps away from the destination.
+    assert np.all(plan.policy >= 0)
+    assert not np.any((plan.policy == Action.NORTH) | (plan.policy == Action.WEST))
+
+
+@KIND
+@OBJECTIVES
+def test_the_wavefront_is_within_its_bound_of_the_full_propagation(plans, kind, objective):
+    compiled, _ = plans[kind, objective]
+    mdp = compiled.mdp
+    nominal = len(nominal_route(mdp, compiled.policy)) - 1
+    for steps in (nominal, 2 * nominal, 6 * nominal):
+        fast = arrival(mdp, compiled.policy, steps, kernel=True, guide=compiled.values)
+        full = arrival(mdp, compiled.policy, steps, kernel=False)
+        assert full.error_bound == 0.0
+        assert 0.0 <= fast.error_bound <= ARRIVAL_TOLERANCE
+        assert abs(fast.probability - full.probability) <= fast.error_bound + 1e-14
+
+
+def test_the_tail_bound_ends_the_wavefront_early_on_a_long_route():
+    # A maze route of a few hundred steps: the bound on E[z^T] shows at once that the
+    # mass cannot miss 2x the nominal steps by more than the tolerance; the answer
+    # must still match the full propagation to its stated bound.
+    mdp = GridMDP(make_map("maze", 41, seed=1))
+    plan = solve(mdp, Objective.SHORTEST, kernel=True)
+    steps = 2 * (len(nominal_route(mdp, plan.policy)) - 1)
+    fast = arrival(mdp, plan.policy, steps, kernel=True, guide=plan.values)
+    full = arrival(mdp, plan.policy, steps, kernel=False)
+    assert 0.0 < fast.error_bound <= ARRIVAL_TOLERANCE
+    assert abs(fast.probability - full.probability) <= fast.error_bound + 1e-14
+
+
+@KIND
+def test_policy_values_follow_the_guide_or_not_alike(plans, kind):
+    compiled, _ = plans[kind, Objective.SAFEST]
+    mdp = compiled.mdp
+    guided = policy_values(mdp, compiled.policy, mdp.crowded, kernel=True,
+                           guide=compiled.values)
+    unguided = policy_values(mdp, compiled.policy, mdp.crowded, kernel=True)
+    proper = np.isfinite(unguided)
+    assert np.array_equal(proper, np.isfinite(guided))
+    assert guided[proper] == pytest.approx(unguided[proper], rel=1e-8, abs=1e-10)
+
+
+@pytest.mark.parametrize("kind", KINDS)
+def test_map_kinds_are_seeded_and_solvable(kind):
+    first, second = make_map(kind, 21, seed=7), make_map(kind, 21, seed=7)
+    assert np.array_equal(first.kinds, second.kinds)
+    mdp = GridMDP(first)
+    assert mdp.distances_to_destination()[mdp.start] > 0
+
+
+def test_an_unknown_map_kind_names_the_kinds():
+    with pytest.raises(ValueError, match="unknown map kind 'cave'; expected one of random, "
+                                         "open, maze, band"):
+        make_map("cave", 10)
