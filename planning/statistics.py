@@ -254,8 +254,11 @@ def _new_numbering(mdp: GridMDP, policy: np.ndarray,
 
 
 def _kernel_policy_values(mdp: GridMDP, policy: np.ndarray, entry_costs: np.ndarray,
-                          guide: np.ndarray | None) -> np.ndarray:
+                          guide: np.ndarray | None,
+                          start: np.ndarray | None = None) -> np.ndarray:
     """``policy_values`` for the columns of ``entry_costs`` at once (compiled sweeps).
+
+    ``start``: ``(num_cells, k)`` values to start from (default 0).
 
     Lagged Gauss-Seidel sweeps until the relative residual ``max |T_pi x - x| / max(1,
     max x)`` of every column is below ``_KERNEL_RESIDUAL_TOLERANCE`` (or stalls at
@@ -267,7 +270,9 @@ def _kernel_policy_values(mdp: GridMDP, policy: np.ndarray, entry_costs: np.ndar
     numbering = _numbering(mdp, policy, guide)
     tables, neighbours, moves = numbering.tables, numbering.neighbours, numbering.moves
     cost = np.ascontiguousarray(entry_costs[numbering.order])
-    after = cost.copy()  # x = 0 to start: after = x + cost
+    after = cost.copy()  # after = x + cost
+    if start is not None:
+        after[1:] += start[numbering.order[1:]]  # x(D) = 0 stays
     residuals = np.empty(cost.shape[1])
 
     def sweeps(lagged: bool, change_tolerance: float, max_sweeps: int) -> None:
@@ -289,18 +294,28 @@ def _kernel_policy_values(mdp: GridMDP, policy: np.ndarray, entry_costs: np.ndar
 
 
 def route_statistics(mdp: GridMDP, policy: np.ndarray, cell: int | None = None,
-                     kernel: bool | None = None,
-                     guide: np.ndarray | None = None) -> RouteStatistics:
+                     kernel: bool | None = None, guide: np.ndarray | None = None,
+                     crowd_weight: float | None = None) -> RouteStatistics:
     """E[steps] and E[crowded entries] from ``cell`` (default: the start), and the nominal ones.
 
-    ``kernel`` and ``guide`` (the plan's values, to order the sweeps) as in
-    ``policy_values``; the kernel path evaluates both expectations in one pass.
+    ``kernel`` and ``guide`` (values to order the sweeps by) as in ``policy_values``; the
+    kernel path evaluates both expectations in one pass. When ``guide`` holds the
+    policy's own expected costs for crowd weight ``crowd_weight`` (a plan's values and
+    weight), the pass evaluates the total cost ``E[steps] + w E[crowded]`` from them
+    and ``E[crowded]`` from 0, and ``E[steps]`` is their difference: the total starts at
+    its fixed point to the plan's error bound, so the two agree to that bound (from 0,
+    the slow sweeps of a long maze left 2.7e-10 between them at 1000x1000).
     """
     cell = mdp.start if cell is None else int(cell)
     if use_kernel(mdp, kernel):
-        both = _kernel_policy_values(mdp, policy, np.stack([np.ones(mdp.num_cells),
-                                                            mdp.crowded], axis=1), guide)
-        steps, crowded = both[:, 0], both[:, 1]
+        weight = 0.0 if crowd_weight is None or guide is None else float(crowd_weight)
+        costs = np.stack([1.0 + weight * mdp.crowded, mdp.crowded], axis=1)
+        start = None
+        if guide is not None and crowd_weight is not None:
+            start = np.stack([np.where(np.isfinite(guide), guide, 0.0),
+                              np.zeros(mdp.num_cells)], axis=1)
+        both = _kernel_policy_values(mdp, policy, costs, guide, start)
+        steps, crowded = both[:, 0] - weight * both[:, 1], both[:, 1]
     else:
         steps = policy_values(mdp, policy, np.ones(mdp.num_cells), kernel)
         crowded = policy_values(mdp, policy, mdp.crowded, kernel)

@@ -56,7 +56,8 @@ def test_the_policy_costs_what_the_values_say(plans, kind, objective):
     # value at the start to the plan's error bound (the tie-break loses nothing).
     compiled, _ = plans[kind, objective]
     mdp = compiled.mdp
-    statistics = route_statistics(mdp, compiled.policy, kernel=True, guide=compiled.values)
+    statistics = route_statistics(mdp, compiled.policy, kernel=True, guide=compiled.values,
+                                  crowd_weight=compiled.crowd_weight)
     cost = statistics.expected_steps + compiled.crowd_weight * statistics.expected_crowded
     value = compiled.values[mdp.start]
     assert abs(cost - value) <= 2 * compiled.error_bound * value + 1e-12

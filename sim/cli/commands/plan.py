@@ -67,7 +67,8 @@ def plan_document(plan: Plan) -> dict:
     mdp = plan.mdp
     route = nominal_route(mdp, plan.policy)
     # The plan's values order the evaluation sweeps (each cell after those its moves lead to).
-    statistics = route_statistics(mdp, plan.policy, guide=plan.values)
+    statistics = route_statistics(mdp, plan.policy, guide=plan.values,
+                                  crowd_weight=plan.crowd_weight)
     within = 2 * statistics.nominal_steps
     arrives = arrival(mdp, plan.policy, within, guide=plan.values)
     return {
