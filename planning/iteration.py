@@ -22,12 +22,17 @@ KERNEL_MIN_CELLS = 1024
 #: round-off above a tight tolerance long after the residual is met (seen on open maps
 #: from 300x300), so the iteration never sweeps blind for long.
 SWEEPS_PER_CHECK = 64
-#: Lagged sweeps (see ``kernels``) give way to plain ones once their residual has not
-#: halved in ``LAGGED_PATIENCE`` checks of ``LAGGED_SWEEPS_PER_CHECK`` sweeps each:
-#: near exact ties they settle into a cycle a little off the fixed point, and checking
-#: often keeps the sweeps spent in it few (on a 600x600 open floor, half of an 8 s
-#: solve went on 256 sweeps of the cycle with 64 sweeps a check).
-LAGGED_PATIENCE, LAGGED_SWEEPS_PER_CHECK = 2, 8
+#: Lagged sweeps (see ``kernels``) give way to plain ones once their residual has
+#: reached no new minimum (``LAGGED_FALL`` = 1) in ``LAGGED_PATIENCE`` checks of
+#: ``LAGGED_SWEEPS_PER_CHECK`` sweeps each: near exact ties they settle into a cycle a
+#: little off the fixed point, and checking often keeps the sweeps spent in it few (on
+#: a 600x600 open floor, half of an 8 s solve went on 256 sweeps of the cycle with 64
+#: sweeps a check). Demanding that the residual halve instead gave up on slow starts
+#: (the safest objective on random maps): 4-5x slower there at 500x500. Measured at
+#: 500x500 and 1000x1000 against (2, 8), (2, 32), (2, 64) and (1, 8).
+LAGGED_PATIENCE, LAGGED_SWEEPS_PER_CHECK = 3, 16
+#: Progress of the lagged sweeps: a residual below this times the best so far.
+LAGGED_FALL = 1.0
 _SIDEWAYS = (SlipKind.INTENDED, SlipKind.LEFT, SlipKind.RIGHT, SlipKind.BACK)
 
 
@@ -99,7 +104,8 @@ def lagged_then_plain(sweeps, residual, tolerance: float, patience: int = 16) ->
     last residual.
     """
     reached = converge(lambda change, most: sweeps(True, change, most), residual, tolerance,
-                       patience=LAGGED_PATIENCE, fall=0.5, per_check=LAGGED_SWEEPS_PER_CHECK)
+                       patience=LAGGED_PATIENCE, fall=LAGGED_FALL,
+                       per_check=LAGGED_SWEEPS_PER_CHECK)
     if reached <= tolerance:
         return reached
     return converge(lambda change, most: sweeps(False, change, most), residual, tolerance,

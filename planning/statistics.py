@@ -315,7 +315,10 @@ def route_statistics(mdp: GridMDP, policy: np.ndarray, cell: int | None = None,
             start = np.stack([np.where(np.isfinite(guide), guide, 0.0),
                               np.zeros(mdp.num_cells)], axis=1)
         both = _kernel_policy_values(mdp, policy, costs, guide, start)
-        steps, crowded = both[:, 0] - weight * both[:, 1], both[:, 1]
+        total, crowded = both[:, 0], both[:, 1]
+        proper = np.isfinite(total)
+        steps = total.copy()  # inf where the policy is not proper
+        steps[proper] -= weight * crowded[proper]
     else:
         steps = policy_values(mdp, policy, np.ones(mdp.num_cells), kernel)
         crowded = policy_values(mdp, policy, mdp.crowded, kernel)
