@@ -19,9 +19,15 @@ each cell's self-loop exactly: with ``p_self`` the probability of ending in ``s`
 ``V(s) = (unit + p_self * c(s) + sum_{n_m != s} weights[a, m] U(n_m)) / (1 - p_self)``
 has the same fixed point and the same minimising moves as ``V(s) = min_a Q(s, a)``.
 
-Why one module of some 500 lines: these are all the code that Numba compiles, and they
+Neighbour tables may be int64 (the grid's) or int32 (renumbered in sweep order by the
+callers: half the memory traffic of a sweep); Numba compiles and caches each.
+
+Why one module of some 700 lines: these are all the code that Numba compiles, and they
 share small inlined helpers; keeping them together keeps Numba out of every other
-module and gives one place for its on-disk cache.
+module and gives one place for its on-disk cache (``cache=True``: next to this file in
+``__pycache__``, or Numba's per-user cache directory where site-packages is read-only).
+A fresh process loads the compiled code instead of compiling it; what remains is
+Numba's own start-up (import and code loading, 0.3-1.3 s on the shared 2-core machine).
 """
 
 from __future__ import annotations
@@ -171,7 +177,7 @@ def _backed_move(weights, stay_probability, entry_cost, values, cell, move, unit
 
 
 @numba.njit(**_JIT)
-def _lagged_terms(neighbours, after, cell, by_value=True):  # pragma: no cover - compiled
+def _lagged_terms(neighbours, after, cell):  # pragma: no cover - compiled
     """Per direction: the value part and the self-coupling (0 or 1) of ``U(n_m)``.
 
     A blocked direction is the cell itself: ``U(n) = U(s)``. A neighbour later in the
@@ -179,17 +185,15 @@ def _lagged_terms(neighbours, after, cell, by_value=True):  # pragma: no cover -
     ``U(s) + (U(n) - U(s))`` with the difference lagged (from before this update), so
     a sweep stops feeding back the stale level of values upstream (see
     ``optimal_sweeps``). Any other neighbour enters with its current value.
-    ``by_value=False`` lags every later neighbour (a fixed policy, where a smaller value
-    upstream cannot make the minimum jump).
     """
     here = after[cell]
     t0, t1, t2, t3 = (neighbours[cell, 0], neighbours[cell, 1], neighbours[cell, 2],
                       neighbours[cell, 3])
     u0, u1, u2, u3 = after[t0], after[t1], after[t2], after[t3]
-    c0 = 1.0 if t0 == cell or (t0 > cell and (u0 > here or not by_value)) else 0.0
-    c1 = 1.0 if t1 == cell or (t1 > cell and (u1 > here or not by_value)) else 0.0
-    c2 = 1.0 if t2 == cell or (t2 > cell and (u2 > here or not by_value)) else 0.0
-    c3 = 1.0 if t3 == cell or (t3 > cell and (u3 > here or not by_value)) else 0.0
+    c0 = 1.0 if t0 == cell or (t0 > cell and u0 > here) else 0.0
+    c1 = 1.0 if t1 == cell or (t1 > cell and u1 > here) else 0.0
+    c2 = 1.0 if t2 == cell or (t2 > cell and u2 > here) else 0.0
+    c3 = 1.0 if t3 == cell or (t3 > cell and u3 > here) else 0.0
     return (u0 - c0 * here, u1 - c1 * here, u2 - c2 * here, u3 - c3 * here, c0, c1, c2, c3)
 
 

@@ -11,11 +11,14 @@ they are left out of every computation, so they cost nothing. Every cell inside 
 (a move reaches its intended neighbour with positive probability), so the optimal
 policy is proper there.
 
-Method: value iteration from the breadth-first distances to the destination, with each
-cell's self-loop (staying put, bumping into a wall) solved exactly. Small maps use
-vectorised Jacobi sweeps in NumPy; large maps (``KERNEL_MIN_CELLS``) use Gauss-Seidel
-sweeps in a compiled kernel (``navexplain.planning.kernels``), in breadth-first order from the
-destination (forward sweeps). No transition matrix is built: the neighbour table
+Method: value iteration with each cell's self-loop (staying put, bumping into a wall)
+solved exactly. Small maps use vectorised Jacobi sweeps in NumPy from the breadth-first
+distances; large maps (``KERNEL_MIN_CELLS``) use Gauss-Seidel sweeps in a compiled kernel
+(``navexplain.planning.kernels``) from the costs of a relaxed deterministic problem
+(breadth-first distances over the expected progress per step for ``w = 0``; Dijkstra on
+the expected one-step costs otherwise), in the order of those costs, with the cells
+renumbered in that order (forward sweeps): lagged sweeps first, plain ones to finish
+(``iteration.lagged_then_plain``). No transition matrix is built: the neighbour table
 of ``GridMDP`` is the model.
 
 Stopping rule and error bound: iteration stops when the Bellman residual
