@@ -50,6 +50,7 @@ __all__ = [
     "policy_sweeps",
     "proper_cells",
     "reach_within",
+    "supersolution_growth",
 ]
 
 _JIT = {"cache": True, "nogil": True}
@@ -586,6 +587,30 @@ def generating_residual(neighbours, weights, stay_probability, policy, growth,
             backed += weights[move, direction] * values[neighbours[cell, direction]]
         residual = max(residual, abs(growth * backed - values[cell]) / values[cell])
     return residual
+
+
+@numba.njit(**_JIT)
+def supersolution_growth(neighbours, weights, stay_probability, policy, steps,
+                         scale):  # pragma: no cover - compiled
+    """The largest ``log z`` for which ``g = exp(scale * x)`` satisfies ``g >= z P_pi g``.
+
+    ``x`` = ``steps``, the policy's expected steps, numbered as in ``policy_sweeps``
+    (``x(D) = 0``). Such a ``g`` (a supersolution, ``g(D) = 1``) bounds ``E_s[z^T]``
+    from above: ``z^t g(X_t)`` is a supermartingale until the arrival. Per cell
+    ``sum_s' P(s'|s) exp(scale (x(s') - x(s)))`` must be at most ``1 / z``; the drift of
+    ``x`` is -1 a step, so on a route without dead ends this holds for ``log z`` close
+    to ``scale``. Returns ``-log`` of the largest per-cell sum (negative: no ``z > 1``).
+    """
+    largest = 0.0
+    for cell in range(1, steps.shape[0]):
+        move = policy[cell]
+        here = steps[cell]
+        total = stay_probability
+        for direction in range(4):
+            total += weights[move, direction] * np.exp(
+                scale * (steps[neighbours[cell, direction]] - here))
+        largest = max(largest, total)
+    return -np.log(largest)
 
 
 @numba.njit(**_JIT)

@@ -63,6 +63,9 @@ _MAX_LOG_GROWTH, _TAIL_EXPONENT = 0.05, 300.0
 #: Sweeps of ``E[z^T]`` stop at this relative change; the bound is used when the
 #: relative residual times ``steps`` is at most 0.1.
 _GENERATING_TOLERANCE, _GENERATING_SWEEPS = 1e-7, 500
+#: Scales ``a`` tried for the supersolution ``exp(a E[steps])`` (each capped so that
+#: ``a E[steps]`` at the origin stays below ``_TAIL_EXPONENT``).
+_SUPERSOLUTION_SCALES = (0.05, 0.1, 0.2, 0.4)
 
 
 class RouteStep(NamedTuple):
@@ -205,10 +208,11 @@ class _Numbering(NamedTuple):
     tables: SlipTables
 
 
-#: The last numbering made, by its inputs' key: ``plan`` asks for the statistics and
-#: then the arrival probability of one policy, and the sort of a million cells is
-#: worth doing once.
-_LAST_NUMBERING: list = [None, None]
+#: The last numbering made, by its inputs' key, and the expected steps evaluated on
+#: it (in its order) if any: ``plan`` asks for the statistics and then the arrival
+#: probability of one policy; the sort of a million cells is worth doing once, and the
+#: expected steps give the arrival's tail bound for free (``_supersolution_bound``).
+_MEMO: dict = {"key": None, "numbering": None, "steps": None}
 
 
 def _numbering(mdp: GridMDP, policy: np.ndarray, guide: np.ndarray | None) -> _Numbering:
@@ -220,10 +224,10 @@ def _numbering(mdp: GridMDP, policy: np.ndarray, guide: np.ndarray | None) -> _N
     """
     policy = np.asarray(policy, dtype=np.int8)
     key = (id(mdp), hash(policy.tobytes()), None if guide is None else hash(guide.tobytes()))
-    if _LAST_NUMBERING[0] != key:
-        _LAST_NUMBERING[:] = [None, None]  # free the old one before making the next
-        _LAST_NUMBERING[:] = [key, _new_numbering(mdp, policy, guide)]
-    return _LAST_NUMBERING[1]
+    if _MEMO["key"] != key:
+        _MEMO.update(key=None, numbering=None, steps=None)  # free the old ones first
+        _MEMO.update(key=key, numbering=_new_numbering(mdp, policy, guide))
+    return _MEMO["numbering"]
 
 
 def _new_numbering(mdp: GridMDP, policy: np.ndarray,
@@ -319,6 +323,7 @@ def route_statistics(mdp: GridMDP, policy: np.ndarray, cell: int | None = None,
         proper = np.isfinite(total)
         steps = total.copy()  # inf where the policy is not proper
         steps[proper] -= weight * crowded[proper]
+        _MEMO["steps"] = steps[_MEMO["numbering"].order]  # the numbering just used
     else:
         steps = policy_values(mdp, policy, np.ones(mdp.num_cells), kernel)
         crowded = policy_values(mdp, policy, mdp.crowded, kernel)
@@ -355,8 +360,11 @@ def arrival(mdp: GridMDP, policy: np.ndarray, steps: int, cell: int | None = Non
     Small maps push the state distribution forward ``steps`` times (exact). The kernel
     path (large maps) pushes it over the cells that hold mass only, and stops early
     once a bound on what the mass left can still change is below ``ARRIVAL_TOLERANCE``:
-    by Markov's inequality, ``P_s(T > r) <= E_s[z^T] / z^r`` for any ``z > 1``, and
-    ``E_s[z^T]`` solves a linear system of the policy (``kernels.generating_sweeps``).
+    by Markov's inequality, ``P_s(T > r) <= E_s[z^T] / z^r`` for any ``z > 1``.
+    ``E_s[z^T]`` is bounded by ``exp(a E_s[steps])`` when that is a supersolution
+    (``kernels.supersolution_growth``; the expected steps of the last
+    ``route_statistics`` of this policy and guide), else by solving its linear system
+    (``kernels.generating_sweeps``).
     On long routes the bound at the start is already tiny (``T`` concentrates near
     ``E[T]``, far below twice the nominal steps), and nothing is pushed at all. The
     error bound is exact arithmetic on the dropped masses and that tail bound.
@@ -389,6 +397,57 @@ def _kernel_arrival(mdp: GridMDP, policy: np.ndarray, steps: int, origin: int,
 
     numbering = _numbering(mdp, policy, guide)
     tables = numbering.tables
+    bound, log_growth = _supersolution_bound(numbering, steps, origin)
+    if bound is None:
+        bound, log_growth = _generating_bound(numbering, steps)
+    grid_bound = np.empty(0)
+    if bound is not None:
+        grid_bound = np.full(mdp.num_cells, np.inf)
+        grid_bound[numbering.order] = bound
+    lower, width, _ = kernels.reach_within(
+        mdp.neighbours, tables.weights, tables.stay_probability,
+        np.clip(policy.astype(np.int64), 0, 3), mdp.destination, origin, steps,
+        _NEGLIGIBLE_MASS, grid_bound, log_growth, ARRIVAL_TOLERANCE,
+        np.zeros(mdp.num_cells), np.zeros(mdp.num_cells))
+    return Arrival(lower + width / 2, width / 2)
+
+
+def _supersolution_bound(numbering: _Numbering, steps: int,
+                         origin: int) -> tuple[np.ndarray | None, float]:
+    """``(g, log z)`` with ``g = exp(a x) >= E[z^T]``, from the memo's expected steps ``x``.
+
+    ``kernels.supersolution_growth`` gives the largest ``z`` for each scale ``a``; the
+    scale whose bound at the origin is smallest wins, if it shows the tail below
+    ``ARRIVAL_TOLERANCE`` at once. ``(None, 0)`` when there are no expected steps for
+    this numbering, or no scale is good enough (dead ends make ``x`` jump).
+    """
+    from navexplain.planning import kernels
+
+    expected = _MEMO["steps"] if _MEMO["numbering"] is numbering else None
+    if expected is None:
+        return None, 0.0
+    tables = numbering.tables
+    here = float(expected[np.flatnonzero(numbering.order == origin)[0]])
+    best = (np.inf, 0.0, 0.0)
+    for scale in _SUPERSOLUTION_SCALES:
+        scale = min(scale, _TAIL_EXPONENT / max(here, 1.0))
+        log_growth = kernels.supersolution_growth(numbering.neighbours, tables.weights,
+                                                  tables.stay_probability, numbering.moves,
+                                                  expected, scale)
+        if log_growth > 0:
+            best = min(best, (scale * here - log_growth * steps, scale, log_growth))
+    log_bound, scale, log_growth = best
+    if log_bound > np.log(ARRIVAL_TOLERANCE / 2):
+        return None, 0.0
+    with np.errstate(over="ignore"):
+        return np.exp(scale * expected), log_growth
+
+
+def _generating_bound(numbering: _Numbering, steps: int) -> tuple[np.ndarray | None, float]:
+    """``(bound, log z)`` with ``bound >= E[z^T]`` from a solve of ``E[z^T]``, or None."""
+    from navexplain.planning import kernels
+
+    tables = numbering.tables
     # z = e^theta with theta * steps <= _TAIL_EXPONENT: E[z^T] stays far from overflow
     # wherever the route's mass can be, and z^-steps is small enough to bound the tail.
     log_growth = min(_MAX_LOG_GROWTH, _TAIL_EXPONENT / max(steps, 1))
@@ -400,16 +459,9 @@ def _kernel_arrival(mdp: GridMDP, policy: np.ndarray, steps: int, origin: int,
     residual = kernels.generating_residual(numbering.neighbours, tables.weights,
                                            tables.stay_probability, numbering.moves, growth,
                                            generating)
-    bound = np.empty(0)
-    if residual * max(steps, 1) <= 0.1:
-        # The relative error of the values is at most about the residual times the
-        # expected steps (E[z^T] is a martingale along the chain), far below 1 here:
-        # twice the values bound E[z^T] from above.
-        bound = np.full(mdp.num_cells, np.inf)
-        bound[numbering.order] = 2.0 * generating
-    lower, width, _ = kernels.reach_within(
-        mdp.neighbours, tables.weights, tables.stay_probability,
-        np.clip(policy.astype(np.int64), 0, 3), mdp.destination, origin, steps,
-        _NEGLIGIBLE_MASS, bound, log_growth, ARRIVAL_TOLERANCE,
-        np.zeros(mdp.num_cells), np.zeros(mdp.num_cells))
-    return Arrival(lower + width / 2, width / 2)
+    if not residual * max(steps, 1) <= 0.1:
+        return None, 0.0
+    # The relative error of the values is at most about the residual times the expected
+    # steps (E[z^T] is a martingale along the chain), far below 1 here: twice the
+    # values bound E[z^T] from above.
+    return 2.0 * generating, log_growth

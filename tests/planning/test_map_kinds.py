@@ -113,6 +113,21 @@ def test_the_tail_bound_ends_the_wavefront_early_on_a_long_route():
     assert abs(fast.probability - full.probability) <= fast.error_bound + 1e-14
 
 
+@pytest.mark.parametrize("kind", ["open", "band"])
+def test_the_expected_steps_bound_the_tail_after_the_statistics(kind):
+    # After route_statistics, arrival bounds E[z^T] by exp(a E[steps]) (a supersolution)
+    # instead of solving for it; the answer must match the full propagation.
+    mdp = GridMDP(make_map(kind, 45))
+    plan = solve(mdp, Objective.SHORTEST, kernel=True)
+    route_statistics(mdp, plan.policy, kernel=True, guide=plan.values,
+                     crowd_weight=plan.crowd_weight)
+    steps = 2 * (len(nominal_route(mdp, plan.policy)) - 1)
+    fast = arrival(mdp, plan.policy, steps, kernel=True, guide=plan.values)
+    full = arrival(mdp, plan.policy, steps, kernel=False)
+    assert 0.0 < fast.error_bound <= ARRIVAL_TOLERANCE
+    assert abs(fast.probability - full.probability) <= fast.error_bound + 1e-14
+
+
 @KIND
 def test_policy_values_follow_the_guide_or_not_alike(plans, kind):
     compiled, _ = plans[kind, Objective.SAFEST]
