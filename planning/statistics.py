@@ -61,8 +61,11 @@ _NEGLIGIBLE_MASS = 1e-24
 #: whose expected steps are below 2.3 times ``steps`` (beyond, it counts as infinite).
 _MAX_LOG_GROWTH, _TAIL_EXPONENT = 0.05, 300.0
 #: Sweeps of ``E[z^T]`` stop at this relative change; the bound is used when the
-#: relative residual times ``steps`` is at most 0.1.
-_GENERATING_TOLERANCE, _GENERATING_SWEEPS = 1e-7, 500
+#: relative residual times ``steps`` is at most 0.1. At most ``_GENERATING_SWEEPS``:
+#: the safest policy on a random 1000x1000 map needs 88; where ``E[z^T]`` is infinite
+#: for this ``z`` (cells that mostly stay put: band safest) the sweeps never settle, and
+#: the wavefront must run anyway.
+_GENERATING_TOLERANCE, _GENERATING_SWEEPS = 1e-7, 200
 #: Scales ``a`` tried for the supersolution ``exp(a E[steps])`` (each capped so that
 #: ``a E[steps]`` at the origin stays below ``_TAIL_EXPONENT``).
 _SUPERSOLUTION_SCALES = (0.05, 0.1, 0.2, 0.4)
