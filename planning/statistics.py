@@ -22,13 +22,21 @@ from typing import NamedTuple
 
 import numpy as np
 from navexplain.planning.errors import PolicyError
-from navexplain.planning.iteration import converge, slip_tables, use_kernel
+from navexplain.planning.iteration import (
+    SlipTables,
+    lagged_then_plain,
+    slip_tables,
+    use_kernel,
+)
 from navexplain.planning.mdp import Action, GridMDP
 
 __all__ = [
+    "ARRIVAL_TOLERANCE",
     "ROUTE_TEXT_LIMIT",
+    "Arrival",
     "RouteStatistics",
     "RouteStep",
+    "arrival",
     "format_route",
     "nominal_route",
     "policy_values",
@@ -38,9 +46,32 @@ __all__ = [
 
 _DENSE_LIMIT = 1200  # states up to which a dense direct solve is the fastest exact method
 _RESIDUAL_TOLERANCE = 1e-10
-#: Reach probability on the kernel path drops masses below this; the dropped total is
-#: bounded and is at most ``steps * num_cells * _NEGLIGIBLE_MASS`` (far below 1e-15).
-_NEGLIGIBLE_MASS = 1e-30
+#: The kernel path's relative residual bound. The certified error, residual times
+#: E[steps], is loose; in practice the error follows the residual, and at 1e-10 the
+#: expected steps of a 29x29 maze's shortest policy missed its value by 2.4e-10
+#: relative, eight times the plan's error bound. At 1e-13 (near round-off) they agree
+#: to the plan's bound, for about a third more sweeps.
+_KERNEL_RESIDUAL_TOLERANCE = 1e-13
+#: The largest error bound of ``arrival`` on the kernel path (the wavefront stops once
+#: the mass left and the masses dropped can change the answer by no more).
+ARRIVAL_TOLERANCE = 1e-12
+#: The wavefront drops masses below this (their total counts in the error bound).
+_NEGLIGIBLE_MASS = 1e-24
+#: The tail bound's ``z = exp(theta)``: ``theta <= _MAX_LOG_GROWTH`` and ``theta * steps
+#: <= _TAIL_EXPONENT``. On a route whose expected steps are two thirds of ``steps``
+#: (twice the nominal steps, 0.75 cells of progress a step) the bound at the start is
+#: about ``e^-100``, and ``E_s[z^T]`` stays below overflow (``e^690``) from every cell
+#: whose expected steps are below 2.3 times ``steps`` (beyond, it counts as infinite).
+_MAX_LOG_GROWTH, _TAIL_EXPONENT = 0.05, 300.0
+#: Sweeps of ``E[z^T]`` stop at this relative change; the bound is used when the
+#: relative residual times ``steps`` is at most 0.1. At most ``_GENERATING_SWEEPS``:
+#: the safest policy on a random 1000x1000 map needs 88; where ``E[z^T]`` is infinite
+#: for this ``z`` (cells that mostly stay put: band safest) the sweeps never settle, and
+#: the wavefront must run anyway.
+_GENERATING_TOLERANCE, _GENERATING_SWEEPS = 1e-7, 200
+#: Scales ``a`` tried for the supersolution ``exp(a E[steps])`` (each capped so that
+#: ``a E[steps]`` at the origin stays below ``_TAIL_EXPONENT``).
+_SUPERSOLUTION_SCALES = (0.05, 0.1, 0.2, 0.4)
 
 
 class RouteStep(NamedTuple):
@@ -144,7 +175,7 @@ def _proper_cells(mdp: GridMDP, policy: np.ndarray,
 
 
 def policy_values(mdp: GridMDP, policy: np.ndarray, entry_cost: np.ndarray,
-                  kernel: bool | None = None) -> np.ndarray:
+                  kernel: bool | None = None, guide: np.ndarray | None = None) -> np.ndarray:
     """Expected total ``entry_cost`` to the destination under ``policy``, for every cell.
 
     Args:
@@ -152,14 +183,17 @@ def policy_values(mdp: GridMDP, policy: np.ndarray, entry_cost: np.ndarray,
         policy: ``(num_cells,)`` ``Action`` codes, -1 where there is none.
         entry_cost: ``(num_cells,)`` non-negative cost of a step that ends in each cell.
         kernel: use the compiled kernel (True), NumPy (False), or decide by map size (None).
+        guide: values that grow along the policy's routes away from the destination (the
+            plan's values): on the kernel path the sweeps follow their order.
 
     Returns:
         ``(num_cells,)`` float array; ``inf`` where the policy is not proper. On the
-        kernel path every entry is within ``1e-10 * max(1, max x) * E[steps]`` of exact.
+        kernel path every entry is within ``r * max(1, max x) * E[steps]`` of exact, ``r``
+        the residual reached (at most 1e-13 unless round-off stops it first).
     """
     entry_cost = np.asarray(entry_cost, dtype=np.float64)
     if use_kernel(mdp, kernel):
-        return _kernel_policy_values(mdp, np.asarray(policy, dtype=np.int8), entry_cost)
+        return _kernel_policy_values(mdp, policy, entry_cost[:, None], guide)[:, 0]
     targets = _policy_targets(mdp, policy)
     proper = _proper_cells(mdp, policy, targets)
     inside = proper.copy()
@@ -191,84 +225,188 @@ def policy_values(mdp: GridMDP, policy: np.ndarray, entry_cost: np.ndarray,
     return values
 
 
-def _kernel_policy_values(mdp: GridMDP, policy: np.ndarray,
-                          entry_cost: np.ndarray) -> np.ndarray:
-    """``policy_values`` by compiled Gauss-Seidel sweeps, certified by the residual."""
+class _Numbering(NamedTuple):
+    """The proper cells of a policy renumbered in sweep order, as the kernels read them.
+
+    ``order[i]`` is the cell numbered ``i`` (the destination is 0); ``neighbours`` the
+    renumbered int32 neighbour table (a direction towards a cell outside counts as
+    blocked: the policy gives it probability 0); ``moves`` the policy's moves.
+    """
+
+    order: np.ndarray
+    neighbours: np.ndarray
+    moves: np.ndarray
+    tables: SlipTables
+
+
+#: The last numbering made, by its inputs' key, and the expected steps evaluated on
+#: it (in its order) if any: ``plan`` asks for the statistics and then the arrival
+#: probability of one policy; the sort of a million cells is worth doing once, and the
+#: expected steps give the arrival's tail bound for free (``_supersolution_bound``).
+_MEMO: dict = {"key": None, "numbering": None, "steps": None}
+
+
+def _numbering(mdp: GridMDP, policy: np.ndarray, guide: np.ndarray | None) -> _Numbering:
+    """Number the proper cells of ``policy`` in sweep order, destination first.
+
+    The order is that of ``guide`` (increasing) when given: the plan's values put each
+    cell after the cells its intended move and most slips lead to, so one sweep carries
+    the values most of the way; else by how many intended moves lead to the destination.
+    """
+    policy = np.asarray(policy, dtype=np.int8)
+    key = (id(mdp), hash(policy.tobytes()), None if guide is None else hash(guide.tobytes()))
+    if _MEMO["key"] != key:
+        _MEMO.update(key=None, numbering=None, steps=None)  # free the old ones first
+        _MEMO.update(key=key, numbering=_new_numbering(mdp, policy, guide))
+    return _MEMO["numbering"]
+
+
+def _new_numbering(mdp: GridMDP, policy: np.ndarray,
+                   guide: np.ndarray | None) -> _Numbering:
+    """``_numbering`` without the memo."""
     from navexplain.planning import kernels
 
     tables = slip_tables(mdp.transition_model)
     proper = np.empty(mdp.num_cells, dtype=np.bool_)
     kernels.proper_cells(mdp.neighbours, tables.weights, policy, mdp.destination, proper)
-    acting = np.where(proper, policy, -1).astype(np.int8)
-    depth = np.empty(mdp.num_cells, dtype=np.int64)
-    order = np.empty(mdp.num_cells, dtype=np.int64)
-    count = kernels.policy_order(mdp.neighbours, acting, mdp.destination, depth, order)
-    # Renumber the proper cells in sweep order (the destination first), as the solver
-    # does; a zero-probability direction towards a cell outside counts as blocked.
-    order = order[:count]
-    position = np.full(mdp.num_cells, -1, dtype=np.int64)
-    position[order] = np.arange(count)
+    if guide is not None:
+        cells = np.flatnonzero(proper & (np.arange(mdp.num_cells) != mdp.destination))
+        order = np.concatenate(([mdp.destination],
+                                cells[np.argsort(guide[cells], kind="stable")]))
+    else:
+        acting = np.where(proper, policy, -1).astype(np.int8)
+        depth = np.empty(mdp.num_cells, dtype=np.int64)
+        order = np.empty(mdp.num_cells, dtype=np.int64)
+        count = kernels.policy_order(mdp.neighbours, acting, mdp.destination, depth, order)
+        order = order[:count]
+    position = np.full(mdp.num_cells, -1, dtype=np.int32)
+    position[order] = np.arange(order.size, dtype=np.int32)
     neighbours = position[mdp.neighbours[order]]
-    neighbours = np.where(neighbours >= 0, neighbours, np.arange(count)[:, None])
-    cost = entry_cost[order]
-    moves = acting[order]
-    sweep = np.arange(1, count)
-    after = cost.copy()  # x = 0 to start: after = x + cost
+    neighbours = np.where(neighbours >= 0, neighbours,
+                          np.arange(order.size, dtype=np.int32)[:, None])
+    moves = np.clip(policy[order], 0, 3).astype(np.int8)
+    return _Numbering(order, neighbours, moves, tables)
 
-    def sweeps(change_tolerance: float, max_sweeps: int) -> None:
-        kernels.policy_sweeps(neighbours, tables.weights, tables.stay_probability, cost, sweep,
-                              after, moves, change_tolerance, max_sweeps)
+
+def _kernel_policy_values(mdp: GridMDP, policy: np.ndarray, entry_costs: np.ndarray,
+                          guide: np.ndarray | None,
+                          start: np.ndarray | None = None) -> np.ndarray:
+    """``policy_values`` for the columns of ``entry_costs`` at once (compiled sweeps).
+
+    ``start``: ``(num_cells, k)`` values to start from (default 0).
+
+    Lagged Gauss-Seidel sweeps until the relative residual ``max |T_pi x - x| / max(1,
+    max x)`` of every column is below ``_KERNEL_RESIDUAL_TOLERANCE`` (or stalls at
+    round-off); where the lagged sweeps stall, plain sweeps finish
+    (``iteration.lagged_then_plain``). Returns ``(num_cells, k)``.
+    """
+    from navexplain.planning import kernels
+
+    numbering = _numbering(mdp, policy, guide)
+    tables, neighbours, moves = numbering.tables, numbering.neighbours, numbering.moves
+    cost = np.ascontiguousarray(entry_costs[numbering.order])
+    after = cost.copy()  # after = x + cost
+    if start is not None:
+        after[1:] += start[numbering.order[1:]]  # x(D) = 0 stays
+    residuals = np.empty(cost.shape[1])
+
+    def sweeps(lagged: bool, change_tolerance: float, max_sweeps: int) -> None:
+        kernels.policy_sweeps(neighbours, tables.weights, tables.stay_probability, cost,
+                              after, moves, change_tolerance, max_sweeps, lagged)
 
     def relative_residual() -> float:
         # Relative to the values, as round-off is: entry costs may all be 0 or all be 1.
-        swept = after - cost
-        residual = kernels.policy_residual(neighbours, tables.weights,
-                                           tables.stay_probability, cost, sweep, swept, moves)
-        return residual / max(1.0, float(swept.max(initial=0.0)))
+        kernels.policy_residuals(neighbours, tables.weights, tables.stay_probability, cost,
+                                 after, moves, residuals)
+        scale = np.maximum(1.0, (after - cost).max(axis=0, initial=0.0))
+        return float((residuals / scale).max())
 
-    converge(sweeps, relative_residual, _RESIDUAL_TOLERANCE)
-    values = np.full(mdp.num_cells, np.inf)
-    values[order] = after - cost
-    values[order[0]] = 0.0  # the destination
+    lagged_then_plain(sweeps, relative_residual, _KERNEL_RESIDUAL_TOLERANCE, patience=4)
+    values = np.full((mdp.num_cells, cost.shape[1]), np.inf)
+    values[numbering.order] = after - cost
+    values[mdp.destination] = 0.0
     return values
 
 
 def route_statistics(mdp: GridMDP, policy: np.ndarray, cell: int | None = None,
-                     kernel: bool | None = None) -> RouteStatistics:
+                     kernel: bool | None = None, guide: np.ndarray | None = None,
+                     crowd_weight: float | None = None) -> RouteStatistics:
     """E[steps] and E[crowded entries] from ``cell`` (default: the start), and the nominal ones.
 
-    ``kernel`` chooses the compiled or NumPy path as in ``policy_values``.
+    ``kernel`` and ``guide`` (values to order the sweeps by) as in ``policy_values``; the
+    kernel path evaluates both expectations in one pass. When ``guide`` holds the
+    policy's own expected costs for crowd weight ``crowd_weight`` (a plan's values and
+    weight), the pass evaluates the total cost ``E[steps] + w E[crowded]`` from them
+    and ``E[crowded]`` from 0, and ``E[steps]`` is their difference: the total starts at
+    its fixed point to the plan's error bound, so the two agree to that bound (from 0,
+    the slow sweeps of a long maze left 2.7e-10 between them at 1000x1000).
     """
     cell = mdp.start if cell is None else int(cell)
-    steps = policy_values(mdp, policy, np.ones(mdp.num_cells), kernel)
-    crowded = policy_values(mdp, policy, mdp.crowded, kernel)
+    if use_kernel(mdp, kernel):
+        weight = 0.0 if crowd_weight is None or guide is None else float(crowd_weight)
+        costs = np.stack([1.0 + weight * mdp.crowded, mdp.crowded], axis=1)
+        start = None
+        if guide is not None and crowd_weight is not None:
+            start = np.stack([np.where(np.isfinite(guide), guide, 0.0),
+                              np.zeros(mdp.num_cells)], axis=1)
+        both = _kernel_policy_values(mdp, policy, costs, guide, start)
+        total, crowded = both[:, 0], both[:, 1]
+        proper = np.isfinite(total)
+        steps = total.copy()  # inf where the policy is not proper
+        steps[proper] -= weight * crowded[proper]
+        _MEMO["steps"] = steps[_MEMO["numbering"].order]  # the numbering just used
+    else:
+        steps = policy_values(mdp, policy, np.ones(mdp.num_cells), kernel)
+        crowded = policy_values(mdp, policy, mdp.crowded, kernel)
     route = nominal_route(mdp, policy, cell)
     nominal_crowded = sum(int(mdp.crowded[step.cell]) for step in route[1:])
     return RouteStatistics(float(steps[cell]), float(crowded[cell]), len(route) - 1,
                            nominal_crowded)
 
 
+class Arrival(NamedTuple):
+    """The probability of arriving within some steps, and how far it can be off.
+
+    The exact probability lies in ``[probability - error_bound, probability +
+    error_bound]``.
+    """
+
+    probability: float
+    error_bound: float
+
+
 def reach_probability(mdp: GridMDP, policy: np.ndarray, steps: int,
                       cell: int | None = None, kernel: bool | None = None) -> float:
     """Probability that the policy reaches the destination within ``steps`` steps from ``cell``.
 
-    The state distribution is pushed forward ``steps`` times (exact; no sampling). The
-    kernel path (large maps) visits only cells that hold probability and drops masses
-    below 1e-30, so its answer is low by less than ``steps * num_cells * 1e-30``.
+    ``arrival(...).probability``; see ``arrival`` for the method and its error bound.
+    """
+    return arrival(mdp, policy, steps, cell, kernel).probability
+
+
+def arrival(mdp: GridMDP, policy: np.ndarray, steps: int, cell: int | None = None,
+            kernel: bool | None = None, guide: np.ndarray | None = None) -> Arrival:
+    """Probability that the policy reaches the destination within ``steps`` steps from ``cell``.
+
+    Small maps push the state distribution forward ``steps`` times (exact). The kernel
+    path (large maps) pushes it over the cells that hold mass only, and stops early
+    once a bound on what the mass left can still change is below ``ARRIVAL_TOLERANCE``:
+    by Markov's inequality, ``P_s(T > r) <= E_s[z^T] / z^r`` for any ``z > 1``.
+    ``E_s[z^T]`` is bounded by ``exp(a E_s[steps])`` when that is a supersolution
+    (``kernels.supersolution_growth``; the expected steps of the last
+    ``route_statistics`` of this policy and guide), else by solving its linear system
+    (``kernels.generating_sweeps``).
+    On long routes the bound at the start is already tiny (``T`` concentrates near
+    ``E[T]``, far below twice the nominal steps), and nothing is pushed at all. The
+    error bound is exact arithmetic on the dropped masses and that tail bound.
+    ``guide`` orders the sweeps as in ``policy_values``.
     """
     if steps < 0:
         raise ValueError(f"steps must be non-negative, got {steps}")
     origin = mdp.start if cell is None else int(cell)
     if use_kernel(mdp, kernel):
-        from navexplain.planning import kernels
-
-        tables = slip_tables(mdp.transition_model)
-        arrived, _ = kernels.reach_within(
-            mdp.neighbours, tables.weights, tables.stay_probability,
-            np.clip(np.asarray(policy, dtype=np.int64), 0, 3),
-            mdp.destination, origin, int(steps), _NEGLIGIBLE_MASS,
-            np.zeros(mdp.num_cells), np.zeros(mdp.num_cells))
-        return float(arrived)
+        return _kernel_arrival(mdp, np.asarray(policy, dtype=np.int8), int(steps), origin,
+                               guide)
     targets = _policy_targets(mdp, policy)
     distribution = np.zeros(mdp.num_cells)
     distribution[origin] = 1.0
@@ -280,4 +418,81 @@ def reach_probability(mdp: GridMDP, policy: np.ndarray, steps: int,
         for cells, probability in targets:
             moved += np.bincount(cells, weights=probability * active, minlength=mdp.num_cells)
         distribution = moved
-    return float(distribution[mdp.destination])
+    return Arrival(float(distribution[mdp.destination]), 0.0)
+
+
+def _kernel_arrival(mdp: GridMDP, policy: np.ndarray, steps: int, origin: int,
+                    guide: np.ndarray | None) -> Arrival:
+    """``arrival`` on the kernel path: the tail bound, then the wavefront if needed."""
+    from navexplain.planning import kernels
+
+    numbering = _numbering(mdp, policy, guide)
+    tables = numbering.tables
+    bound, log_growth = _supersolution_bound(numbering, steps, origin)
+    if bound is None:
+        bound, log_growth = _generating_bound(numbering, steps)
+    grid_bound = np.empty(0)
+    if bound is not None:
+        grid_bound = np.full(mdp.num_cells, np.inf)
+        grid_bound[numbering.order] = bound
+    lower, width, _ = kernels.reach_within(
+        mdp.neighbours, tables.weights, tables.stay_probability,
+        np.clip(policy.astype(np.int64), 0, 3), mdp.destination, origin, steps,
+        _NEGLIGIBLE_MASS, grid_bound, log_growth, ARRIVAL_TOLERANCE,
+        np.zeros(mdp.num_cells), np.zeros(mdp.num_cells))
+    return Arrival(lower + width / 2, width / 2)
+
+
+def _supersolution_bound(numbering: _Numbering, steps: int,
+                         origin: int) -> tuple[np.ndarray | None, float]:
+    """``(g, log z)`` with ``g = exp(a x) >= E[z^T]``, from the memo's expected steps ``x``.
+
+    ``kernels.supersolution_growth`` gives the largest ``z`` for each scale ``a``; the
+    scale whose bound at the origin is smallest wins, if it shows the tail below
+    ``ARRIVAL_TOLERANCE`` at once. ``(None, 0)`` when there are no expected steps for
+    this numbering, or no scale is good enough (dead ends make ``x`` jump).
+    """
+    from navexplain.planning import kernels
+
+    expected = _MEMO["steps"] if _MEMO["numbering"] is numbering else None
+    if expected is None:
+        return None, 0.0
+    tables = numbering.tables
+    here = float(expected[np.flatnonzero(numbering.order == origin)[0]])
+    best = (np.inf, 0.0, 0.0)
+    for scale in _SUPERSOLUTION_SCALES:
+        scale = min(scale, _TAIL_EXPONENT / max(here, 1.0))
+        log_growth = kernels.supersolution_growth(numbering.neighbours, tables.weights,
+                                                  tables.stay_probability, numbering.moves,
+                                                  expected, scale)
+        if log_growth > 0:
+            best = min(best, (scale * here - log_growth * steps, scale, log_growth))
+    log_bound, scale, log_growth = best
+    if log_bound > np.log(ARRIVAL_TOLERANCE / 2):
+        return None, 0.0
+    with np.errstate(over="ignore"):
+        return np.exp(scale * expected), log_growth
+
+
+def _generating_bound(numbering: _Numbering, steps: int) -> tuple[np.ndarray | None, float]:
+    """``(bound, log z)`` with ``bound >= E[z^T]`` from a solve of ``E[z^T]``, or None."""
+    from navexplain.planning import kernels
+
+    tables = numbering.tables
+    # z = e^theta with theta * steps <= _TAIL_EXPONENT: E[z^T] stays far from overflow
+    # wherever the route's mass can be, and z^-steps is small enough to bound the tail.
+    log_growth = min(_MAX_LOG_GROWTH, _TAIL_EXPONENT / max(steps, 1))
+    growth = float(np.exp(log_growth))
+    generating = np.ones(numbering.order.size)
+    kernels.generating_sweeps(numbering.neighbours, tables.weights, tables.stay_probability,
+                              numbering.moves, growth, generating, _GENERATING_TOLERANCE,
+                              _GENERATING_SWEEPS)
+    residual = kernels.generating_residual(numbering.neighbours, tables.weights,
+                                           tables.stay_probability, numbering.moves, growth,
+                                           generating)
+    if not residual * max(steps, 1) <= 0.1:
+        return None, 0.0
+    # The relative error of the values is at most about the residual times the expected
+    # steps (E[z^T] is a martingale along the chain), far below 1 here: twice the
+    # values bound E[z^T] from above.
+    return 2.0 * generating, log_growth

@@ -23,6 +23,7 @@ from dataclasses import dataclass
 from typing import NamedTuple, TextIO
 
 import numpy as np
+from navexplain.sim.bench.maps import KINDS
 from navexplain.sim.progress import Progress
 
 __all__ = ["DEFAULT_SIZES", "SECTIONS", "BenchOptions", "Row", "format_row", "run_sections",
@@ -48,6 +49,7 @@ class BenchOptions:
             cap inside their section, stated in the table).
         seed: the seed of every random map.
         repeat: runs per measurement (the fastest is reported); None: by size.
+        kinds: the planning map kinds (``navexplain.sim.bench.maps.KINDS``).
     """
 
     sizes: tuple[int, ...] = DEFAULT_SIZES
@@ -55,6 +57,7 @@ class BenchOptions:
     peer_max_size: int = 500
     seed: int = 0
     repeat: int | None = None
+    kinds: tuple[str, ...] = KINDS
 
 
 class Row(NamedTuple):
@@ -82,7 +85,7 @@ def verdict(met: bool) -> str:
     return "met" if met else "MISSED"
 
 
-_COLUMNS = (("case", 24), ("size", 11), ("time", 10), ("peak MiB", 9), ("goal", 18),
+_COLUMNS = (("case", 32), ("size", 11), ("time", 10), ("peak MiB", 9), ("goal", 18),
             ("note", 0))
 
 
@@ -126,7 +129,8 @@ def run_sections(names: Iterable[str], options: BenchOptions, as_json: bool,
         "machine": {"python": platform.python_version(), "numpy": np.__version__,
                     "processor": platform.machine(), "system": platform.system()},
         "options": {"sizes": list(options.sizes), "peers": options.peers,
-                    "peer_max_size": options.peer_max_size, "seed": options.seed},
+                    "peer_max_size": options.peer_max_size, "seed": options.seed,
+                    "kinds": list(options.kinds)},
         "sections": [],
     }
     for name in names:

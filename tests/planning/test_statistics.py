@@ -16,11 +16,13 @@ import itertools
 import numpy as np
 import pytest
 from navexplain.planning import (
+    ARRIVAL_TOLERANCE,
     Action,
     GridMDP,
     Objective,
     PolicyError,
     TransitionModel,
+    arrival,
     nominal_route,
     parse_map,
     policy_values,
@@ -28,7 +30,7 @@ from navexplain.planning import (
     route_statistics,
     solve,
 )
-from navexplain.sim.bench.planning import random_map
+from navexplain.sim.bench.maps import make_map
 
 BACKENDS = pytest.mark.parametrize("kernel", [False, True], ids=["numpy", "kernel"])
 EAST, WEST, STOP = int(Action.EAST), int(Action.WEST), int(Action.STOP)
@@ -61,10 +63,15 @@ def test_reach_probability_of_one_step_corridor(kernel):
 
 @BACKENDS
 def test_reach_probability_is_monotone_and_tends_to_one(kernel, paper_mdp, safest_plan):
-    probabilities = [reach_probability(paper_mdp, safest_plan.policy, steps, kernel=kernel)
-                     for steps in range(0, 200, 5)]
+    arrivals = [arrival(paper_mdp, safest_plan.policy, steps, kernel=kernel)
+                for steps in range(0, 200, 5)]
+    probabilities = [a.probability for a in arrivals]
     assert probabilities[0] == 0.0
-    assert all(b >= a for a, b in itertools.pairwise(probabilities))
+    # Monotone within the stated error bounds (the kernel stops early once the mass
+    # left cannot change the answer by more than its bound).
+    assert all(b.probability + b.error_bound >= a.probability - a.error_bound
+               for a, b in itertools.pairwise(arrivals))
+    assert all(0.0 <= a.error_bound <= ARRIVAL_TOLERANCE for a in arrivals)
     assert probabilities[-1] == pytest.approx(1.0, abs=1e-12)
     assert probabilities[2] < 0.5 < probabilities[4]  # E[steps] is 13.5
 
@@ -93,7 +100,7 @@ def test_a_policy_trapped_by_a_wall_has_infinite_cost(kernel):
 @BACKENDS
 @pytest.mark.parametrize("objective", list(Objective), ids=lambda o: o.value)
 def test_backends_agree_on_random_maps(kernel, objective):
-    mdp = GridMDP(random_map(36, seed=3))
+    mdp = GridMDP(make_map("random", 36, 3))
     plan = solve(mdp, objective)
     reference = policy_values(mdp, plan.policy, mdp.crowded, kernel=False)
     values = policy_values(mdp, plan.policy, mdp.crowded, kernel=kernel)
