@@ -44,6 +44,7 @@ import numpy as np
 from navexplain.assets import asset_path
 from navexplain.planning import TransitionModel
 from navexplain.planning.errors import NavexplainError
+from navexplain.sim.errors import CalibrationFileError
 from navexplain.sim.output import atomic_write_text
 from navexplain.sim.robot import WHEEL_FRICTION, Robot
 
@@ -64,10 +65,6 @@ __all__ = [
 INCIDENTS = ("traction_loss", "push_left", "push_right", "push_back")
 #: The calibration shipped for the default model (0.8, then 0.05 each).
 DEFAULT_CALIBRATION = ("calibration", "default.toml")
-
-
-class CalibrationFileError(NavexplainError):
-    """A calibration file is missing, not TOML, or lacks a parameter."""
 
 
 @dataclass(frozen=True)

@@ -28,9 +28,9 @@ from dataclasses import dataclass
 from pathlib import Path
 
 from navexplain.planning import GridMap, TransitionModel
-from navexplain.planning.errors import NavexplainError
 from navexplain.sim.calibration import wilson_interval
 from navexplain.sim.disturbances import DisturbanceParameters, read_toml
+from navexplain.sim.errors import ModelFileError
 from navexplain.sim.output import atomic_write_text
 from navexplain.sim.progress import Progress
 from navexplain.sim.robot import TIME_STEP
@@ -45,10 +45,6 @@ from navexplain.sim.trials import (
 __all__ = ["Identification", "ModelFileError", "identify", "load_model", "save_model"]
 
 _SPLIT = ("stay", "left", "right", "back")
-
-
-class ModelFileError(NavexplainError):
-    """A model file is missing, not TOML, or not a valid transition model."""
 
 
 @dataclass(frozen=True)

@@ -8,14 +8,11 @@ import os
 import tempfile
 from pathlib import Path
 
-from navexplain.planning.errors import NavexplainError, shortened
+from navexplain.planning.errors import shortened
+from navexplain.sim.errors import OutputError
 
 __all__ = ["OutputError", "atomic_write_bytes", "atomic_write_json", "atomic_write_text",
            "write_error"]
-
-
-class OutputError(NavexplainError):
-    """An output folder or file cannot be used: not writable, full, or holds earlier results."""
 
 
 #: What the user can do about a failed write, by ``errno``.

@@ -50,7 +50,7 @@ from collections.abc import Callable, Sequence
 from typing import NamedTuple
 
 from navexplain.assets import asset_path
-from navexplain.planning.errors import NavexplainError
+from navexplain.sim.errors import ControlError
 
 __all__ = [
     "AXLE_HEIGHT",
@@ -112,14 +112,6 @@ _STOPPED_SPEED, _STOPPED_TURN_RATE = 0.01, 0.03
 #: The longest a single manoeuvre may take, in simulated seconds, before it is a fault.
 _MANOEUVRE_TIMEOUT = 12.0
 _URDF = ("robot", "diffbot.urdf")
-
-
-class ControlError(NavexplainError, RuntimeError):
-    """A controller did not converge within its time limit.
-
-    With the shipped calibration this does not happen; disturbances scaled far up
-    (``--noise-scale``) can cause it, so the command line reports it in one line.
-    """
 
 
 class Interruption(enum.Enum):

@@ -40,8 +40,8 @@ from typing import NamedTuple
 import numpy as np
 from navexplain.explanation.corpus import heading_after
 from navexplain.planning import Action, GridMDP, SlipKind
-from navexplain.planning.errors import NavexplainError
 from navexplain.sim.disturbances import MoveDisturbances
+from navexplain.sim.errors import SettleError
 from navexplain.sim.robot import (
     POSITION_TOLERANCE,
     ControlError,
@@ -77,14 +77,6 @@ _TURN_FIRST = math.radians(20.0)
 #: The direction of each slip kind's move relative to the intended one (radians, CCW).
 _RELATIVE_ANGLE = {SlipKind.INTENDED: 0.0, SlipKind.LEFT: math.pi / 2,
                    SlipKind.RIGHT: -math.pi / 2, SlipKind.BACK: math.pi}
-
-
-class SettleError(NavexplainError, RuntimeError):
-    """The robot could not settle into any cell (never resolved by a teleport).
-
-    Disturbances scaled far up (``--noise-scale``) can cause it; the command line reports
-    it in one line.
-    """
 
 
 class StepOutcome(NamedTuple):

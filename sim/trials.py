@@ -25,8 +25,8 @@ from dataclasses import dataclass
 
 import numpy as np
 from navexplain.planning import MOVES, GridMap, GridMDP, parse_map
-from navexplain.planning.errors import NavexplainError
 from navexplain.sim.disturbances import DisturbanceParameters
+from navexplain.sim.errors import TrialError
 from navexplain.sim.execution import Simulation
 from navexplain.sim.progress import Progress
 from navexplain.sim.robot import TIME_STEP
@@ -69,10 +69,6 @@ GROUPS = ("open", "edge")
 MAX_TRIALS = 100_000
 #: Purposes of the seed sequences: fitting and validation never draw the same numbers.
 FIT_PURPOSE, VALIDATION_PURPOSE, IDENTIFICATION_PURPOSE = 1, 2, 3
-
-
-class TrialError(NavexplainError):
-    """Trials cannot run as asked: a bad count or seed, or no start cell on the map."""
 
 
 @dataclass(frozen=True)
