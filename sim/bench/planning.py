@@ -27,8 +27,7 @@ from navexplain.sim.bench.maps import make_map
 
 __all__ = ["GOALS", "MEMORY_GOAL_MIB", "PEER_SPEEDUP_GOAL", "TITLE", "plan_once", "rows"]
 
-TITLE = ("plan time = GridMDP build + exact solve (residual <= 1e-10), N x N maps: "
-         "random, open floor, maze, crowded band")
+TITLE = "MDP build + exact solve (residual <= 1e-10): random, open, maze, band maps"
 
 #: (kind, N, objective) -> plan-time goal in seconds, from the issues (None: any kind or
 #: objective).
