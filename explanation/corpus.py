@@ -241,7 +241,8 @@ class Vocabulary(abc.ABC):
 
         The default: "moves north" (the first state's words) "from grid 22 to grid 12",
         naming a landmark the run starts at or passes ("from the landmark in grid 12 to
-        grid 2", "..., past landmark 2 in grid 59").
+        grid 2", "..., past landmark 2 in grid 59") and the crowded cells it goes through
+        ("..., through the crowded grid 18 and grid 13"), so a run hides neither.
         """
         first = states[0]
         action_words = self.action_words(context, first, context.plan.action(first),
@@ -251,12 +252,35 @@ class Vocabulary(abc.ABC):
                  if first in grid_map.landmarks else f"grid {first}")
         passed = [f"{grid_map.place_name(cell)} in grid {cell}" for cell in states[1:]
                   if cell in grid_map.landmarks]
-        extent = f"from {start} to grid {end}"
-        return Wording(action_words, f"{extent}, past {join_words(passed)}" if passed else extent)
+        words = f"from {start} to grid {end}"
+        if passed:
+            words += f", past {join_words(passed)}"
+        crowded = _crowded_stretches(context, states)
+        if crowded:
+            words += f", through the crowded {join_words(crowded)}"
+        return Wording(action_words, words)
 
     def lead_words(self, resumption: Resumption) -> str:
         """The words before "the robot" when earlier route states were not told ("")."""
         return ""
+
+
+def _crowded_stretches(context: RouteContext, states: Sequence[int]) -> list[str]:
+    """The crowded cells among a run's ``states``, consecutive ones as one stretch.
+
+    For example ``["grid 18", "grid 110 to grid 113"]``.
+    """
+    stretches: list[list[int]] = []
+    previous_crowded = False
+    for cell in states:
+        crowded = bool(context.plan.mdp.crowded[cell])
+        if crowded and previous_crowded:
+            stretches[-1].append(cell)
+        elif crowded:
+            stretches.append([cell])
+        previous_crowded = crowded
+    return [f"grid {stretch[0]}" if len(stretch) == 1 else
+            f"grid {stretch[0]} to grid {stretch[-1]}" for stretch in stretches]
 
 
 @functools.cache

@@ -90,7 +90,8 @@ _SENTENCE = re.compile(r"^(?:The|Heading [a-z]+(?: after turning [a-z]+ in grid 
                        r"robot [a-z' -]+ "
                        r"(in|at|from|on|near|next to|towards|past|[a-z]+ steps (?:short of|from)"
                        r"|for [a-z-]+ cells(?: towards|, to)) "
-                       r"[a-z0-9' -]+(?:, past [a-z0-9' -]+)?\.$")
+                       r"[a-z0-9' -]+(?:, past [a-z0-9' -]+)?"
+                       r"(?:, through the crowded [a-z0-9' ,-]+)?\.$")
 
 
 @pytest.fixture(scope="module")
@@ -120,6 +121,15 @@ def test_every_route_state_in_order_in_good_form(plans, name, objective, corpus)
         assert "None" not in text
         assert not _DOUBLED.search(text), text
         assert _SENTENCE.match(text), text
+    if corpus is not Corpus.LANDMARK:  # a run never hides a crowded cell it goes through
+        for sentence in explanation.sentences:
+            crowded = [cell for cell in sentence.states if plan.mdp.crowded[cell]]
+            clause = sentence.text.partition(", through the crowded ")[2]
+            if len(sentence.states) == 1 or not crowded:
+                assert not clause, sentence.text
+            else:
+                named = [int(number) for number in re.findall(r"grid (\d+)", clause)]
+                assert named[0] == crowded[0] and named[-1] == crowded[-1], sentence.text
     if corpus is Corpus.LANDMARK:  # high level: no cell ids, no sentence said twice in a row
         assert not any(re.search(r"\d", text) for text in texts), texts
         assert all(a != b for a, b in itertools.pairwise(texts)), texts
