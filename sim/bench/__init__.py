@@ -54,7 +54,7 @@ class BenchOptions:
 
     sizes: tuple[int, ...] = DEFAULT_SIZES
     peers: bool = True
-    peer_max_size: int = 500
+    peer_max_size: int = 200
     seed: int = 0
     repeat: int | None = None
     kinds: tuple[str, ...] = KINDS

@@ -21,7 +21,7 @@ def _sizes(text: str) -> tuple[int, ...]:
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
     """``[--sizes N,N,...] [--peers/--no-peers] [--peer-max-size N] [--sections S,S]``."""
-    from navexplain.sim.bench import DEFAULT_SIZES, SECTIONS
+    from navexplain.sim.bench import DEFAULT_SIZES, SECTIONS, BenchOptions
 
     parser.add_argument("--sizes", type=_sizes, default=DEFAULT_SIZES,
                         help="map sizes N of the N x N planning maps (default: "
@@ -29,9 +29,11 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--peers", action=argparse.BooleanOptionalAction, default=True,
                         help="also run the peers stormpy and pymdptoolbox if installed "
                              "(pip install 'navexplain[bench]'; default: --peers)")
-    parser.add_argument("--peer-max-size", type=int, default=500, metavar="N",
-                        help="largest N a peer runs on (default: 500; stormpy needs about "
-                             "80 s and 3 GB at 1000)")
+    peer_max_size = BenchOptions.peer_max_size
+    parser.add_argument("--peer-max-size", type=int, default=peer_max_size, metavar="N",
+                        help=f"largest N a peer runs on (default: {peer_max_size}, so a "
+                             "default run stays within two minutes; 500 for the issue's "
+                             "Storm comparison, some 20 s a case)")
     parser.add_argument("--sections", default=",".join(SECTIONS),
                         help=f"which sections to run (default: {','.join(SECTIONS)})")
     parser.add_argument("--seed", type=int, default=0, help="seed of the random maps")
