@@ -11,14 +11,13 @@ without a physics client: the study's map pictures and the Gymnasium grid enviro
 
 from __future__ import annotations
 
-import functools
 import io
 from collections.abc import Sequence
 
 from navexplain.planning import CellKind, GridMap
-from navexplain.sim.render import ROUTE
+from navexplain.sim.render import ROUTE, rgb8, scaled_font
 from navexplain.sim.scene import COLOURS, star_outline
-from PIL import Image, ImageDraw, ImageFont
+from PIL import Image, ImageDraw
 
 __all__ = ["map_picture", "map_png"]
 
@@ -31,15 +30,9 @@ _DARK_INK, _LIGHT_INK = (40, 44, 52), (255, 255, 255)
 _ROBOT = (40, 40, 48)
 
 
-def _rgb(name_or_colour: str | Sequence[float]) -> tuple[int, int, int]:
-    """8-bit RGB of a ``COLOURS`` name or a 0..1 colour."""
-    colour = COLOURS[name_or_colour] if isinstance(name_or_colour, str) else name_or_colour
-    return tuple(round(255 * channel) for channel in colour[:3])
-
-
-@functools.lru_cache(maxsize=8)
-def _font(size: int) -> ImageFont.ImageFont:
-    return ImageFont.load_default(size=size)
+def _rgb(name: str) -> tuple[int, int, int]:
+    """8-bit RGB of a ``COLOURS`` entry."""
+    return rgb8(COLOURS[name])
 
 
 def cell_side(grid_map: GridMap) -> int:
@@ -68,7 +61,7 @@ def map_picture(grid_map: GridMap, side: int | None = None, *, route: Sequence[i
     image = Image.new("RGB", (side * grid_map.num_cols + 1, side * grid_map.num_rows + 1),
                       _rgb("corridor"))
     draw = ImageDraw.Draw(image)
-    font = _font(max(9, side // 3))
+    font = scaled_font(max(9, side // 3))
     for cell in range(grid_map.num_cells):
         left, top = _corner(grid_map, cell, side)
         kind = grid_map.kind(cell)
@@ -86,7 +79,7 @@ def map_picture(grid_map: GridMap, side: int | None = None, *, route: Sequence[i
         draw.text((left + 3, top + 2), str(cell), fill=ink, font=font)
         letter = {CellKind.START: "S", CellKind.DESTINATION: "D"}.get(kind)
         if letter:
-            draw.text((x, y + side * 0.12), letter, fill=ink, font=_font(max(10, side // 2)),
+            draw.text((x, y + side * 0.12), letter, fill=ink, font=scaled_font(max(10, side // 2)),
                       anchor="mm")
     if len(route) > 1:
         _draw_route(draw, [_centre(grid_map, cell, side) for cell in route], side)
@@ -118,7 +111,7 @@ def _centre(grid_map: GridMap, cell: int, side: int) -> tuple[float, float]:
 def _draw_route(draw: ImageDraw.ImageDraw, points: list[tuple[float, float]],
                 side: int) -> None:
     """A line through ``points`` (cell centres) with an arrowhead at its end."""
-    colour = _rgb(ROUTE)
+    colour = rgb8(ROUTE)
     draw.line(points, fill=colour, width=max(2, side // 10), joint="curve")
     (x0, y0), (x1, y1) = points[-2], points[-1]
     length = max(1e-9, ((x1 - x0) ** 2 + (y1 - y0) ** 2) ** 0.5)

@@ -39,7 +39,8 @@ from navexplain.sim.marks import RobotMarks, draw_marks
 from navexplain.sim.scene import COLOURS, OBSTACLE_HEIGHT, Scene, add_floor_mesh, star_outline
 from PIL import Image, ImageDraw, ImageFont
 
-__all__ = ["CAPTION_LINES", "ROUTE", "TRAIL", "Renderer", "route_mesh", "wrap_text"]
+__all__ = ["CAPTION_LINES", "ROUTE", "TRAIL", "Renderer", "rgb8", "route_mesh", "scaled_font",
+           "wrap_text"]
 
 #: Lines of narration the caption band holds; longer sentences get a smaller font.
 CAPTION_LINES = 3
@@ -69,13 +70,13 @@ INSET_ABOVE, INSET_HALF_SIZE, INSET_FRACTION = 8, 1.2, 0.36
 _TRAIL_HIDDEN_RADIUS = 0.2
 
 
-def _rgb(colour: Sequence[float]) -> tuple[int, int, int]:
+def rgb8(colour: Sequence[float]) -> tuple[int, int, int]:
     """8-bit RGB of a 0..1 RGBA colour."""
     return tuple(round(255 * channel) for channel in colour[:3])
 
 
 @functools.lru_cache(maxsize=32)
-def _font(size: int) -> ImageFont.FreeTypeFont:
+def scaled_font(size: int) -> ImageFont.FreeTypeFont:
     """Pillow's bundled scalable font (Aileron) at ``size`` pixels.
 
     Raises:
@@ -202,8 +203,8 @@ class Renderer:
         self.title = title if title is not None else f"{scene.grid_map.name or 'grid'} map"
         # Text shrinks with the frame but stays readable: at least 3/4 of its 480-pixel size.
         scale = max(width / 480, _MIN_TEXT_SCALE)
-        self._header_font = _font(round(15 * scale))
-        self._legend_font = _font(round(12 * scale))
+        self._header_font = scaled_font(round(15 * scale))
+        self._legend_font = scaled_font(round(12 * scale))
         self._caption_size = round(16 * scale)
         self._header_height = round(30 * scale)
         self._legend = self._draw_legend(scale)
@@ -349,7 +350,7 @@ class Renderer:
         margin = round(self._caption_size * 0.9)
         usable = self.width - 2 * margin
         for size in range(self._caption_size, round(0.75 * self._caption_size) - 1, -1):
-            font = _font(size)
+            font = scaled_font(size)
             lines = wrap_text(caption, font, usable)
             if len(lines) <= CAPTION_LINES:
                 break
@@ -415,7 +416,7 @@ class Renderer:
         labels = Image.new("RGBA", (camera.width, camera.height), (0, 0, 0, 0))
         owner = np.full((camera.height, camera.width), -2, dtype=np.int64)
         draw = ImageDraw.Draw(labels)
-        font = _font(int(min(14, max(9, round(self._cell_pixels * 0.16)))))
+        font = scaled_font(int(min(14, max(9, round(self._cell_pixels * 0.16)))))
         for cell in range(grid_map.num_cells):
             self._draw_cell_label(draw, owner, font, cell)
         # The corridor is the bare floor: no body is seen there (-1).
@@ -484,14 +485,14 @@ def _draw_swatch(draw: ImageDraw.ImageDraw, kind: str, box: tuple[float, ...],
     left, top, right, bottom = box
     outline = (150, 154, 162)
     if kind in ("route", "trail"):
-        colour = _rgb(ROUTE) if kind == "route" else TRAIL
+        colour = rgb8(ROUTE) if kind == "route" else TRAIL
         middle = (top + bottom) / 2
         draw.line([(left, middle), (right, middle)], fill=colour, width=max(2, round(3 * scale)))
         return
     if kind == "landmark":
-        draw.rectangle(box, fill=_rgb(COLOURS["corridor"]), outline=outline)
+        draw.rectangle(box, fill=rgb8(COLOURS["corridor"]), outline=outline)
         outline = star_outline((right - left) / 2)
         star = [((left + right) / 2 + x, (top + bottom) / 2 - y) for x, y in outline]
-        draw.polygon(star, fill=_rgb(COLOURS["landmark"]))
+        draw.polygon(star, fill=rgb8(COLOURS["landmark"]))
         return
-    draw.rectangle(box, fill=_rgb(COLOURS[kind]), outline=outline)
+    draw.rectangle(box, fill=rgb8(COLOURS[kind]), outline=outline)

@@ -4,7 +4,7 @@ import pytest
 from navexplain.planning import CellKind, load_map, parse_map
 from navexplain.sim.camera import frame_camera
 from navexplain.sim.render import ROUTE, TRAIL, Renderer, route_mesh, wrap_text
-from navexplain.sim.render import _font as font_of_size
+from navexplain.sim.render import scaled_font as font_of_size
 from navexplain.sim.scene import COLOURS, build_scene, cell_center
 
 #: The nominal shortest route of the paper map (SPEC reference values).
