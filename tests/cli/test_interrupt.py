@@ -57,14 +57,19 @@ def test_sigint_during_the_physics_leaves_nothing(tmp_path):
     assert not out.exists()
 
 
-def test_sigint_during_the_rendering_leaves_no_partial_gif(tmp_path):
-    out = tmp_path / "run"
-    process = _start("execute", "paper", "--out", str(out))
+def _interrupt_while_rendering(*arguments: str) -> tuple[int, str]:
+    """``execute paper ARGUMENTS``, interrupted once the physics is done and frames render."""
+    process = _start("execute", "paper", *arguments)
     for line in process.stderr:  # the physics runs first, then the frames are rendered
         if "(arrived at the destination)" in line:
             break
     time.sleep(0.3)
-    code, rest = _interrupt(process)
+    return _interrupt(process)
+
+
+def test_sigint_during_the_rendering_leaves_no_partial_gif(tmp_path):
+    out = tmp_path / "run"
+    code, rest = _interrupt_while_rendering("--out", str(out))
     assert code == 1
     assert _without_progress(rest) == INTERRUPTED
     assert _left_in(out) == []
@@ -92,12 +97,7 @@ def test_sigint_in_a_forced_folder_before_any_write_changes_nothing(tmp_path):
     (out / "notes.txt").write_text("my notes\n", encoding="utf-8")
     (out / "run.gif").write_bytes(b"an earlier run's GIF")
     (out / "trace.json").write_text("{}\n", encoding="utf-8")
-    process = _start("execute", "paper", "--out", str(out), "--force")
-    for line in process.stderr:
-        if "(arrived at the destination)" in line:
-            break
-    time.sleep(0.3)
-    code, rest = _interrupt(process)
+    code, rest = _interrupt_while_rendering("--out", str(out), "--force")
     assert code == 1
     assert _without_progress(rest) == INTERRUPTED
     # Nothing new was written yet (the GIF was still being rendered): all stays as it was.
