@@ -1,8 +1,10 @@
 """What the solver and the statistics share: slip tables, kernel switch, iteration loop.
 
 ``slip_tables`` flattens a transition model into the arrays the compiled kernels read;
-``use_kernel`` decides by map size whether to use them; ``converge`` runs Gauss-Seidel
-sweeps until the Bellman residual, the stopping rule's certificate, meets a bound.
+``use_kernel`` decides by map size whether to use them; ``lagged_then_windowed`` runs
+Gauss-Seidel sweeps (lagged, then in the windows of ``window_bounds``) until the
+residual, the stopping rule's certificate, meets a bound: the schedule of both the
+solver and the policy evaluation.
 """
 
 from __future__ import annotations
@@ -12,27 +14,56 @@ from typing import NamedTuple
 import numpy as np
 from navexplain.planning.mdp import MOVES, GridMDP, SlipKind, TransitionModel
 
-__all__ = ["KERNEL_MIN_CELLS", "LAGGED_PATIENCE", "LAGGED_SWEEPS_PER_CHECK", "SWEEPS_PER_CHECK",
-           "SlipTables", "converge", "lagged_then_plain", "slip_tables", "use_kernel"]
+__all__ = [
+    "KERNEL_MIN_CELLS",
+    "LAGGED_NEAR_FALL",
+    "LAGGED_PATIENCE",
+    "LAGGED_SWEEPS_PER_CHECK",
+    "MAX_WINDOWED_PASSES",
+    "ROUND_OFF",
+    "WINDOWED_BELOW",
+    "WINDOW_LEVELS",
+    "WINDOW_PASSES",
+    "SlipTables",
+    "lagged_then_windowed",
+    "level_width",
+    "slip_tables",
+    "use_kernel",
+    "window_bounds",
+]
 
 #: Maps with at least this many cells use the compiled kernels (Numba); smaller maps
 #: never import Numba, so they start fast.
 KERNEL_MIN_CELLS = 1024
-#: Compiled sweeps between two residual checks. A sweep's largest change can hover at
-#: round-off above a tight tolerance long after the residual is met (seen on open maps
-#: from 300x300), so the iteration never sweeps blind for long.
-SWEEPS_PER_CHECK = 64
-#: Lagged sweeps (see ``kernels``) give way to plain ones once their residual has
-#: reached no new minimum (``LAGGED_FALL`` = 1) in ``LAGGED_PATIENCE`` checks of
-#: ``LAGGED_SWEEPS_PER_CHECK`` sweeps each: near exact ties they settle into a cycle a
-#: little off the fixed point, and checking often keeps the sweeps spent in it few (on
-#: a 600x600 open floor, half of an 8 s solve went on 256 sweeps of the cycle with 64
-#: sweeps a check). Demanding that the residual halve instead gave up on slow starts
-#: (the safest objective on random maps): 4-5x slower there at 500x500. Measured at
-#: 500x500 and 1000x1000 against (2, 8), (2, 32), (2, 64) and (1, 8).
+#: Lagged sweeps (see ``kernels``) run ``LAGGED_SWEEPS_PER_CHECK`` between residual
+#: checks and stop after ``LAGGED_PATIENCE`` checks without a new minimum: near exact
+#: ties they settle into a cycle a little off the fixed point, and checking often keeps
+#: the sweeps spent in it few (on a 600x600 open floor, half of an 8 s solve went on
+#: 256 sweeps of the cycle with 64 sweeps a check). Demanding that the residual halve
+#: gave up on slow starts (the safest objective on random maps: 30, 40, 40, 30, ...).
 LAGGED_PATIENCE, LAGGED_SWEEPS_PER_CHECK = 3, 16
-#: Progress of the lagged sweeps: a residual below this times the best so far.
-LAGGED_FALL = 1.0
+#: Windowed sweeps take over from lagged ones that no longer halve a residual that has
+#: been below this (absolute, in steps of cost): on a 1000x1000 open floor the lagged
+#: sweeps went from 0.1 to a cycle at 0.1 in 200 sweeps (3.7 s), where windows settle
+#: everything in 125 sweeps' worth of cell updates (1 s); far from the fixed point (the
+#: safest objective on crowded maps, residuals of 10 and more) windows crawl and
+#: lagged sweeps do better.
+WINDOWED_BELOW = 1.0
+#: Below ``WINDOWED_BELOW`` the lagged sweeps go on only while each check cuts the
+#: residual at least this much: windows gain a factor of 10 in about 10 sweeps' worth
+#: of updates; lagged sweeps that merely halved it in 16 (the expected crowded entries
+#: from 0 on a random 1000x1000 map) took 0.9 s where windows took 0.2 s.
+LAGGED_NEAR_FALL = 0.1
+#: Breadth-first levels per window of ``windowed_sweeps`` and the most passes per
+#: window between residual checks. Measured on 1000x1000 open floors: 8-16 levels and
+#: 10-30 passes change little; 2 levels need 3 times the work.
+WINDOW_LEVELS, WINDOW_PASSES = 16, 30
+#: The most passes of windowed sweeps (a bound on a run that round-off or a cycle
+#: keeps from the tolerance; the benchmark's 1000x1000 cases took at most 30).
+MAX_WINDOWED_PASSES = 1000
+#: Round-off in units of the largest value: the residual below which the iteration
+#: may stop short of the tolerance when it no longer falls (64 ulps).
+ROUND_OFF = 64 * np.finfo(np.float64).eps
 _SIDEWAYS = (SlipKind.INTENDED, SlipKind.LEFT, SlipKind.RIGHT, SlipKind.BACK)
 
 
@@ -64,49 +95,63 @@ def use_kernel(mdp: GridMDP, kernel: bool | None) -> bool:
     return mdp.num_cells >= KERNEL_MIN_CELLS if kernel is None else bool(kernel)
 
 
-def converge(sweeps, residual, tolerance: float, patience: int = 8,
-             fall: float = 0.5, per_check: int = SWEEPS_PER_CHECK) -> float:
-    """Sweep until ``residual()`` is at most ``tolerance``, checking every few sweeps.
+def window_bounds(count: int, level_width: float, levels: float = WINDOW_LEVELS) -> np.ndarray:
+    """Bounds of the windows of ``windowed_sweeps`` over cells ``1 .. count - 1``.
 
-    Args:
-        sweeps: ``sweeps(change_tolerance, max_sweeps)`` runs Gauss-Seidel sweeps in place
-            until a sweep changes no value by ``change_tolerance`` or more, or
-            ``max_sweeps`` have run.
-        residual: the current Bellman residual (the certificate of the stopping rule).
-        tolerance: the residual to reach.
-        patience: give up after this many checks in a row without progress.
-        fall: progress means a residual below ``fall`` times the best so far (0.5: it
-            halved; 1.0: any new minimum).
-        per_check: the most sweeps between two residual checks.
-
-    Returns:
-        The last residual. It exceeds ``tolerance`` only when the iteration stalled (at
-        round-off, or in a cycle): callers then finish another way or report the
-        residual reached in their error bound.
+    Window ``k`` runs from ``bounds[k]`` to ``bounds[k + 2]``: consecutive windows
+    overlap by half and each holds ``levels`` breadth-first levels' worth of cells,
+    ``level_width`` being the mean number of cells per level (cells reached over
+    levels). Windows count levels rather than values: a step into a crowd costs 101
+    for the safest objective, so a band of values 16 wide can hold a single level
+    there, and windows that thin gain nothing over plain sweeps.
     """
-    change_tolerance, best, stalled = tolerance / 2, np.inf, 0
-    while True:
-        sweeps(change_tolerance, per_check)
+    half = max(1, round(levels * level_width / 2))
+    return np.append(np.arange(1, count, half), [count, count]).astype(np.int64)
+
+
+def level_width(distances: np.ndarray) -> float:
+    """Mean cells per breadth-first level, from the distances (-1 where unreachable)."""
+    reached = distances[distances >= 0]
+    return reached.size / (1.0 + reached.max(initial=0))
+
+
+def lagged_then_windowed(lagged, windowed, residual, tolerance: float,
+                         round_off=lambda: 0.0, patience: int = 4) -> float:
+    """Converge with lagged sweeps while they make progress, then with windowed ones.
+
+    ``lagged(change_tolerance, max_sweeps)`` runs lagged sweeps (see ``kernels``);
+    ``windowed(change_tolerance, max_passes)`` one pass of windowed sweeps over the whole
+    order. Lagged sweeps run ``LAGGED_SWEEPS_PER_CHECK`` at a time and give way to the
+    windows once they stall (``LAGGED_PATIENCE`` checks without a new minimum) or, once
+    the residual has been below ``WINDOWED_BELOW``, as soon as a check does not cut it
+    by ``LAGGED_NEAR_FALL``: close to the fixed point windows gain more. Traces at
+    1000x1000 (residual per check of 16): open floor 0.1 (start), 2, 2, 0.3, 0.8, then
+    0.1 for ever (exact ties); maze 0.1, 3e-11; random 0.3, 1e-2, 5e-9; random safest
+    30, 40, 40, 30, ..., 2, 1e-5, 5e-11 (far from the fixed point windows crawl: this
+    one stays lagged).
+
+    The windows run until the residual is at most ``tolerance``. Their residual is not
+    monotone (0.4, 2, 0.7, 1, 0.5 in the first passes on an open floor), so they stop
+    early only at round-off: ``patience`` passes without a new smallest residual once it
+    is below ``round_off()`` (the residual that round-off of the current values alone
+    can leave), or after ``MAX_WINDOWED_PASSES``. Returns the last residual: above ``tolerance``
+    only then, and callers state it in their error bounds.
+    """
+    reached = residual()
+    smallest, best, stalled = reached, np.inf, 0
+    while reached > tolerance:
+        lagged(tolerance / 2, LAGGED_SWEEPS_PER_CHECK)
         current = residual()
-        if current <= tolerance:
-            return current
-        best, stalled = (current, 0) if current < best * fall else (best, stalled + 1)
-        if stalled >= patience:
-            return current
-        change_tolerance /= 4
-
-
-def lagged_then_plain(sweeps, residual, tolerance: float, patience: int = 16) -> float:
-    """Converge with lagged sweeps while they halve the residual, then with plain ones.
-
-    ``sweeps(lagged, change_tolerance, max_sweeps)`` runs the kernel's sweeps;
-    ``patience`` is that of the plain sweeps; the rest as in ``converge``. Returns the
-    last residual.
-    """
-    reached = converge(lambda change, most: sweeps(True, change, most), residual, tolerance,
-                       patience=LAGGED_PATIENCE, fall=LAGGED_FALL,
-                       per_check=LAGGED_SWEEPS_PER_CHECK)
-    if reached <= tolerance:
-        return reached
-    return converge(lambda change, most: sweeps(False, change, most), residual, tolerance,
-                    patience=patience)
+        fell = current < reached * LAGGED_NEAR_FALL
+        reached, smallest = current, min(smallest, current)
+        best, stalled = (current, 0) if current < best else (best, stalled + 1)
+        if stalled >= LAGGED_PATIENCE or (smallest <= WINDOWED_BELOW and not fell):
+            break
+    best, stalled = reached, 0
+    for _ in range(MAX_WINDOWED_PASSES):
+        if reached <= tolerance or (stalled >= patience and best <= round_off()):
+            break
+        windowed(reached / 4, WINDOW_PASSES)
+        reached = residual()
+        best, stalled = (reached, 0) if reached < best else (best, stalled + 1)
+    return reached

@@ -50,7 +50,10 @@ __all__ = [
     "policy_sweeps",
     "proper_cells",
     "reach_within",
+    "renumbered_neighbours",
     "supersolution_growth",
+    "windowed_policy_sweeps",
+    "windowed_sweeps",
 ]
 
 _JIT = {"cache": True, "nogil": True}
@@ -230,8 +233,8 @@ def _plain_update(neighbours, weights, stay_probability, entry_cost, after,
 
 @numba.njit(**_JIT)
 def optimal_sweeps(neighbours, weights, stay_probability, entry_cost, order, after,
-                   tolerance, max_sweeps, lagged=True):  # pragma: no cover - compiled
-    """Gauss-Seidel sweeps of the optimal Bellman equation on ``after = V + entry_cost``.
+                   tolerance, max_sweeps):  # pragma: no cover - compiled
+    """Lagged Gauss-Seidel sweeps of the optimal Bellman equation on ``after = V + c``.
 
     The cells must be numbered in sweep order (``order`` increasing; the destination,
     cell 0, excluded). Each sweep runs forward (destination side first; alternating
@@ -244,21 +247,16 @@ def optimal_sweeps(neighbours, weights, stay_probability, entry_cost, order, aft
     random maps. The fixed point is the same (at it, lagged and current agree). Stops
     when the largest change of a sweep is below ``tolerance``; returns the sweep count.
 
-    ``lagged=False`` gives plain sweeps (only the true self-loop solved), the finishing
-    method: where several moves tie (open floors), the lagged sweeps can settle into a
-    cycle a little off the fixed point, because which neighbours count as upstream
-    switches with the values; plain sweeps have no such switch and converge steadily
-    from close to the fixed point.
+    Where several moves tie (open floors) these sweeps can settle into a cycle a little
+    off the fixed point, because which neighbours count as upstream switches with the
+    values: ``windowed_sweeps`` finishes from there.
     """
     for sweep in range(max_sweeps):
         change = 0.0
         for position in range(order.shape[0]):
             cell = order[position]
-            cost = entry_cost[cell]
-            best = np.inf
-            if lagged:
-                best = _lagged_value(weights, stay_probability, cost,
-                                     _lagged_terms(neighbours, after, cell))
+            best = _lagged_value(weights, stay_probability, entry_cost[cell],
+                                 _lagged_terms(neighbours, after, cell))
             if best == np.inf:
                 best = _plain_update(neighbours, weights, stay_probability, entry_cost,
                                      after, cell)
@@ -267,6 +265,64 @@ def optimal_sweeps(neighbours, weights, stay_probability, entry_cost, order, aft
         if change < tolerance:
             return sweep + 1
     return max_sweeps
+
+
+@numba.njit(**_JIT)
+def windowed_sweeps(neighbours, weights, stay_probability, side_probability, entry_cost,
+                    after, bounds, tolerance, max_passes):  # pragma: no cover - compiled
+    """Plain Gauss-Seidel on ``after = V + c`` in overlapping windows of the sweep order.
+
+    Window ``k`` is the cells ``bounds[k] .. bounds[k + 2] - 1`` (numbered in sweep
+    order, so a window is a band of similar values; consecutive windows overlap by
+    half). Each window is swept, forward, until a pass changes no value by
+    ``tolerance`` or more, or ``max_passes`` passes have run, before the next one starts.
+
+    Why: in a plain forward sweep every cell reads the stale values of the cells
+    upstream of it (a slip back or to the side; about a tenth of the mass), so a wrong
+    level of values far from the destination is corrected only a few levels further
+    out per sweep (about 9 with the paper's slips: 180 sweeps on a 500x500 open floor
+    from a perturbed solution). A window that is swept until it settles passes the
+    corrected level through all its cells at once, while it sits in the cache: on a
+    1000x1000 open floor 36 sweeps' worth of updates from where the lagged sweeps
+    stall, against 300 and more plain sweeps.
+
+    A cell with no blocked direction has the self-loop ``stay_probability`` for every
+    move, so one division serves all four; with ``side_probability`` >= 0 (left, right
+    and back slips equally likely) the best move is simply the neighbour with the
+    smallest ``U``, ``Q = 1 + p_stay U(s) + p_side sum_m U(n_m) + (p_int - p_side)
+    U(n_a)``; -1 for any other split. Blocked cells take ``_plain_update``. (5.7 and 10
+    ns a cell against 36 ns for ``_plain_update`` everywhere: a 1000x1000 open floor.)
+    Returns the number of cell updates.
+    """
+    gain = weights[0, 0] - side_probability  # p_int - p_side (north intended, north taken)
+    updates = 0
+    for window in range(bounds.shape[0] - 2):
+        first, last = bounds[window], bounds[window + 2]
+        for _ in range(max_passes):
+            change = 0.0
+            for cell in range(first, last):
+                t0, t1, t2, t3 = (neighbours[cell, 0], neighbours[cell, 1],
+                                  neighbours[cell, 2], neighbours[cell, 3])
+                if t0 == cell or t1 == cell or t2 == cell or t3 == cell:
+                    best = _plain_update(neighbours, weights, stay_probability, entry_cost,
+                                         after, cell)
+                else:
+                    u0, u1, u2, u3 = after[t0], after[t1], after[t2], after[t3]
+                    if side_probability >= 0.0:
+                        moved = (side_probability * (u0 + u1 + u2 + u3)
+                                 + gain * min(min(u0, u1), min(u2, u3)))
+                    else:
+                        moved = np.inf
+                        for move in range(4):
+                            moved = min(moved, weights[move, 0] * u0 + weights[move, 1] * u1
+                                        + weights[move, 2] * u2 + weights[move, 3] * u3)
+                    best = (1.0 + entry_cost[cell] + moved) / (1.0 - stay_probability)
+                change = max(change, abs(best - after[cell]))
+                after[cell] = best
+            updates += last - first
+            if change < tolerance:
+                break
+    return updates
 
 
 @numba.njit(**_JIT)
@@ -310,21 +366,43 @@ def equal_split_sweeps(neighbours, weights, success_probability, side_probabilit
 
 
 @numba.njit(**_JIT)
-def bellman_residual(neighbours, weights, stay_probability, entry_cost, order, values,
+def bellman_residual(neighbours, weights, stay_probability, entry_cost, after,
                      q_values):  # pragma: no cover - compiled
-    """Fill ``q_values[s, a]`` for the cells in ``order``; return ``max |min_a Q - V|``."""
+    """``max |min_a Q(s, a) - V(s)|`` over cells ``1 .. n-1``, from ``after = V + c``.
+
+    Numbered in sweep order (the destination 0). Fills ``q_values[s, a]`` unless it has
+    no rows (the checks between sweeps need the residual alone: storing four Q-values a
+    cell doubled their cost).
+    """
+    store = q_values.shape[0] > 0
     residual = 0.0
-    for position in range(order.shape[0]):
-        cell = order[position]
-        around = _neighbourhood(neighbours, entry_cost, values, cell)
+    for cell in range(1, after.shape[0]):
+        here = after[cell]
         best = np.inf
         for move in range(4):
-            q = _backed_move(weights, stay_probability, entry_cost, values, cell, move, 1.0,
-                             around)
-            q_values[cell, move] = q
+            q = 1.0 + stay_probability * here
+            for direction in range(4):
+                q += weights[move, direction] * after[neighbours[cell, direction]]
+            if store:
+                q_values[cell, move] = q
             best = min(best, q)
-        residual = max(residual, abs(best - values[cell]))
+        residual = max(residual, abs(best - (here - entry_cost[cell])))
     return residual
+
+
+@numba.njit(**_JIT)
+def renumbered_neighbours(neighbours, order, position, out):  # pragma: no cover - compiled
+    """``out[i, m] = position[neighbours[order[i], m]]``, or ``i`` where that is negative.
+
+    The neighbour table of the cells ``order`` (cell ``order[i]`` numbered ``i``;
+    ``position`` the inverse, -1 for cells left out: a direction towards one counts as
+    blocked). One pass; NumPy's gathers took 0.18 s at 1000x1000.
+    """
+    for index in range(order.shape[0]):
+        cell = order[index]
+        for move in range(4):
+            target = position[neighbours[cell, move]]
+            out[index, move] = target if target >= 0 else index
 
 
 @numba.njit(**_JIT)
@@ -460,9 +538,38 @@ def _policy_coupling(neighbours, weights, stay_probability, move, cell,
 
 
 @numba.njit(**_JIT)
+def _policy_pass(neighbours, weights, stay_probability, entry_costs, after, policy, first,
+                 last, lagged):  # pragma: no cover - compiled
+    """One forward pass of ``policy_sweeps`` over cells ``first .. last - 1``.
+
+    Returns the largest change.
+    """
+    costs = after.shape[1]
+    change = 0.0
+    for cell in range(first, last):
+        move = policy[cell]
+        l0, l1, l2, l3, coupling = _policy_coupling(neighbours, weights, stay_probability,
+                                                    move, cell, lagged)
+        t0, t1, t2, t3 = (neighbours[cell, 0], neighbours[cell, 1], neighbours[cell, 2],
+                          neighbours[cell, 3])
+        w0, w1, w2, w3 = (weights[move, 0], weights[move, 1], weights[move, 2],
+                          weights[move, 3])
+        for cost in range(costs):
+            here = after[cell, cost]
+            total = (entry_costs[cell, cost] + w0 * (after[t0, cost] - l0 * here)
+                     + w1 * (after[t1, cost] - l1 * here)
+                     + w2 * (after[t2, cost] - l2 * here)
+                     + w3 * (after[t3, cost] - l3 * here))
+            value = total / (1.0 - coupling)
+            change = max(change, abs(value - here))
+            after[cell, cost] = value
+    return change
+
+
+@numba.njit(**_JIT)
 def policy_sweeps(neighbours, weights, stay_probability, entry_costs, after, policy,
-                  tolerance, max_sweeps, lagged=True):  # pragma: no cover - compiled
-    """Gauss-Seidel sweeps of ``x_j(s) = sum_s' P(s'|s, pi(s)) (c_j(s') + x_j(s'))``.
+                  tolerance, max_sweeps):  # pragma: no cover - compiled
+    """Lagged Gauss-Seidel sweeps of ``x_j(s) = sum_s' P(s'|s, pi(s)) (c_j(s') + x_j(s'))``.
 
     Several per-entry costs ``j`` at once (columns of ``entry_costs``, ``(n, k)``), on
     ``after = U_j = x_j + c_j``: they share the policy, the neighbour reads and the
@@ -475,29 +582,31 @@ def policy_sweeps(neighbours, weights, stay_probability, entry_costs, after, pol
     ``l_m`` and ``coupling`` from ``_policy_coupling``. Stops when a sweep's largest
     change is below ``tolerance``; returns the number of sweeps.
     """
-    count, costs = after.shape
     for sweep in range(max_sweeps):
-        change = 0.0
-        for cell in range(1, count):
-            move = policy[cell]
-            l0, l1, l2, l3, coupling = _policy_coupling(neighbours, weights,
-                                                        stay_probability, move, cell, lagged)
-            t0, t1, t2, t3 = (neighbours[cell, 0], neighbours[cell, 1], neighbours[cell, 2],
-                              neighbours[cell, 3])
-            w0, w1, w2, w3 = (weights[move, 0], weights[move, 1], weights[move, 2],
-                              weights[move, 3])
-            for cost in range(costs):
-                here = after[cell, cost]
-                total = (entry_costs[cell, cost] + w0 * (after[t0, cost] - l0 * here)
-                         + w1 * (after[t1, cost] - l1 * here)
-                         + w2 * (after[t2, cost] - l2 * here)
-                         + w3 * (after[t3, cost] - l3 * here))
-                value = total / (1.0 - coupling)
-                change = max(change, abs(value - here))
-                after[cell, cost] = value
-        if change < tolerance:
+        if _policy_pass(neighbours, weights, stay_probability, entry_costs, after, policy,
+                        1, after.shape[0], True) < tolerance:
             return sweep + 1
     return max_sweeps
+
+
+@numba.njit(**_JIT)
+def windowed_policy_sweeps(neighbours, weights, stay_probability, entry_costs, after, policy,
+                           bounds, tolerance, max_passes):  # pragma: no cover - compiled
+    """Plain Gauss-Seidel for ``policy_sweeps``' equations, window by window.
+
+    Windows as in ``windowed_sweeps`` (and for the same reason: a plain sweep carries a
+    wrong level of values outwards only a few levels at a time). Returns the number of
+    cell updates.
+    """
+    updates = 0
+    for window in range(bounds.shape[0] - 2):
+        first, last = bounds[window], bounds[window + 2]
+        for _ in range(max_passes):
+            updates += last - first
+            if _policy_pass(neighbours, weights, stay_probability, entry_costs, after,
+                            policy, first, last, False) < tolerance:
+                break
+    return updates
 
 
 @numba.njit(**_JIT)

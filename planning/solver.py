@@ -17,9 +17,10 @@ distances; large maps (``KERNEL_MIN_CELLS``) use Gauss-Seidel sweeps in a compil
 (``navexplain.planning.kernels``) from the costs of a relaxed deterministic problem
 (breadth-first distances over the expected progress per step for ``w = 0``; Dijkstra on
 the expected one-step costs otherwise), in the order of those costs, with the cells
-renumbered in that order (forward sweeps): lagged sweeps first, plain ones to finish
-(``iteration.lagged_then_plain``). No transition matrix is built: the neighbour table
-of ``GridMDP`` is the model.
+renumbered in that order (forward sweeps): lagged sweeps first, then, renumbered in the
+order of their values, plain sweeps window by window to finish
+(``iteration.lagged_then_windowed``). No transition matrix is built: the neighbour
+table of ``GridMDP`` is the model.
 
 Stopping rule and error bound: iteration stops when the Bellman residual
 ``eps = max_s |(BV)(s) - V(s)|`` is at most ``tolerance`` (not when values stop
@@ -41,11 +42,19 @@ costs of moves computed another way, with more round-off.
 
 from __future__ import annotations
 
+import functools
 from dataclasses import dataclass
 
 import numpy as np
 from navexplain.planning.errors import PolicyError, UnreachableDestinationError
-from navexplain.planning.iteration import lagged_then_plain, slip_tables, use_kernel
+from navexplain.planning.iteration import (
+    ROUND_OFF,
+    lagged_then_windowed,
+    level_width,
+    slip_tables,
+    use_kernel,
+    window_bounds,
+)
 from navexplain.planning.mdp import Action, GridMDP, Objective, SlipKind
 from navexplain.planning.statistics import RouteStep, format_route, nominal_route, policy_values
 
@@ -99,7 +108,7 @@ class Plan:
         """Whether the destination is reachable from ``cell``."""
         return bool(np.isfinite(self.values[int(cell)]))
 
-    @property
+    @functools.cached_property
     def route(self) -> tuple[RouteStep, ...]:
         """The nominal route from the start, every move to its intended cell."""
         return nominal_route(self.mdp, self.policy)
@@ -241,10 +250,9 @@ def _kernel_iteration(mdp: GridMDP, weight: float,
     progress = model.success_probability - model.probability(SlipKind.BACK)
     progress = progress if progress > 0 else 1.0
     order = np.empty(mdp.num_cells, dtype=np.int64)
+    distances = np.empty(mdp.num_cells, dtype=np.int64)
+    count = kernels.bfs_order(mdp.neighbours, mdp.free, mdp.destination, distances, order)
     if weight == 0:
-        distances = np.empty(mdp.num_cells, dtype=np.int64)
-        count = kernels.bfs_order(mdp.neighbours, mdp.free, mdp.destination, distances,
-                                  order)
         values = np.where(distances >= 0, distances / progress, np.inf)
     else:
         values = np.empty(mdp.num_cells)
@@ -252,45 +260,79 @@ def _kernel_iteration(mdp: GridMDP, weight: float,
                                        tables.weights, tables.stay_probability,
                                        1.0 + entry_cost, progress, values, order)
     _reachable(mdp, np.isfinite(values))
-    # Renumber the reachable cells in sweep order, so that a sweep reads memory in order
-    # and a cell's neighbours (one level nearer or farther) lie close by: 1.5-2x faster
-    # sweeps on large maps than indexing the grid directly.
     order = order[:count]  # the destination first; its value stays 0
-    position = np.full(mdp.num_cells, -1, dtype=np.int32)
-    position[order] = np.arange(count, dtype=np.int32)
-    neighbours = position[mdp.neighbours[order]]
-    cost = entry_cost[order]
-    swept = values[order]
-    sweep = np.arange(1, count)
+    numbered = _Numbered(mdp, order, entry_cost, values[order] + entry_cost[order])
     side = model.probability(SlipKind.LEFT)
     equal_split = (model.left_weight == model.right_weight == model.back_weight
                    and model.success_probability > side)
-    q_swept = np.empty((count, 4))
-    after = swept + cost
 
-    def sweeps(lagged: bool, change_tolerance: float, max_sweeps: int) -> None:
-        if equal_split and lagged:
-            kernels.equal_split_sweeps(neighbours, tables.weights, model.success_probability,
-                                       side, tables.stay_probability, cost, sweep, after,
+    def lagged(change_tolerance: float, max_sweeps: int) -> None:
+        n = numbered
+        if equal_split:
+            kernels.equal_split_sweeps(n.neighbours, tables.weights, model.success_probability,
+                                       side, tables.stay_probability, n.cost, n.sweep, n.after,
                                        change_tolerance, max_sweeps)
         else:
-            kernels.optimal_sweeps(neighbours, tables.weights, tables.stay_probability,
-                                   cost, sweep, after, change_tolerance, max_sweeps, lagged)
+            kernels.optimal_sweeps(n.neighbours, tables.weights, tables.stay_probability,
+                                   n.cost, n.sweep, n.after, change_tolerance, max_sweeps)
 
-    def bellman_residual() -> float:
-        return kernels.bellman_residual(neighbours, tables.weights, tables.stay_probability,
-                                        cost, sweep, after - cost, q_swept)
+    def windowed(change_tolerance: float, max_passes: int) -> None:
+        nonlocal numbered
+        if numbered.bounds is None:  # the lagged sweeps are done: order by their values
+            numbered = numbered.renumbered(mdp, entry_cost, level_width(distances))
+        kernels.windowed_sweeps(numbered.neighbours, tables.weights, tables.stay_probability,
+                                side if equal_split else -1.0, numbered.cost, numbered.after,
+                                numbered.bounds, change_tolerance, max_passes)
 
-    # The lagged sweeps cycle a little off the fixed point near exact ties (open
-    # floors); plain sweeps finish from there (``iteration.lagged_then_plain``).
-    residual = lagged_then_plain(sweeps, bellman_residual, tolerance)
-    swept = after - cost
+    no_q_values = np.empty((0, 4))
+
+    def bellman_residual(q_values: np.ndarray = no_q_values) -> float:
+        n = numbered
+        return kernels.bellman_residual(n.neighbours, tables.weights, tables.stay_probability,
+                                        n.cost, n.after, q_values)
+
+    residual = lagged_then_windowed(lagged, windowed, bellman_residual, tolerance,
+                                    lambda: ROUND_OFF * float(numbered.after.max()))
+    q_swept = np.empty((count, 4))
+    bellman_residual(q_swept)  # the same residual, now with the Q-values
     values = np.full(mdp.num_cells, np.inf)
-    values[order] = swept
+    values[numbered.order] = numbered.after - numbered.cost
     q_values = np.full((mdp.num_cells, 4), np.inf)
-    q_values[order] = q_swept
+    q_values[numbered.order] = q_swept
     q_values[mdp.destination] = 0.0
     return values, q_values, float(residual)
+
+
+class _Numbered:
+    """The reachable cells renumbered in sweep order, with ``after = V + c`` in that order.
+
+    Renumbered so that a sweep reads memory in order and a cell's neighbours (one level
+    nearer or farther) lie close by: 1.5-2x faster sweeps on large maps than indexing
+    the grid directly. ``order[i]`` is the cell numbered ``i`` (the destination 0);
+    ``bounds`` the windows of ``windowed_sweeps`` once the order follows ``after``.
+    """
+
+    def __init__(self, mdp: GridMDP, order: np.ndarray, entry_cost: np.ndarray,
+                 after: np.ndarray, bounds: np.ndarray | None = None) -> None:
+        from navexplain.planning import kernels
+
+        position = np.full(mdp.num_cells, -1, dtype=np.int32)
+        position[order] = np.arange(order.size, dtype=np.int32)
+        self.order, self.after, self.bounds = order, after, bounds
+        self.neighbours = np.empty((order.size, 4), dtype=np.int32)
+        kernels.renumbered_neighbours(mdp.neighbours, order, position, self.neighbours)
+        self.cost = entry_cost[order]
+        self.sweep = np.arange(1, order.size)
+
+    def renumbered(self, mdp: GridMDP, entry_cost: np.ndarray, width: float) -> _Numbered:
+        """The same cells numbered by their current values (destination first).
+
+        ``width``: the mean cells per breadth-first level (for the windows).
+        """
+        values = self.after - self.cost
+        ranked = np.concatenate(([0], 1 + np.argsort(values[1:], kind="stable")))
+        return _Numbered(mdp, self.order[ranked], entry_cost, self.after[ranked],
+                         window_bounds(ranked.size, width))
 
 
 def _q_values(mdp: GridMDP, values: np.ndarray, weight: float,

@@ -23,10 +23,13 @@ from typing import NamedTuple
 import numpy as np
 from navexplain.planning.errors import PolicyError
 from navexplain.planning.iteration import (
+    ROUND_OFF,
     SlipTables,
-    lagged_then_plain,
+    lagged_then_windowed,
+    level_width,
     slip_tables,
     use_kernel,
+    window_bounds,
 )
 from navexplain.planning.mdp import Action, GridMDP
 
@@ -230,13 +233,15 @@ class _Numbering(NamedTuple):
 
     ``order[i]`` is the cell numbered ``i`` (the destination is 0); ``neighbours`` the
     renumbered int32 neighbour table (a direction towards a cell outside counts as
-    blocked: the policy gives it probability 0); ``moves`` the policy's moves.
+    blocked: the policy gives it probability 0); ``moves`` the policy's moves;
+    ``bounds`` the windows of ``kernels.windowed_policy_sweeps`` over that order.
     """
 
     order: np.ndarray
     neighbours: np.ndarray
     moves: np.ndarray
     tables: SlipTables
+    bounds: np.ndarray
 
 
 #: The last numbering made, by its inputs' key, and the expected steps evaluated on
@@ -281,11 +286,11 @@ def _new_numbering(mdp: GridMDP, policy: np.ndarray,
         order = order[:count]
     position = np.full(mdp.num_cells, -1, dtype=np.int32)
     position[order] = np.arange(order.size, dtype=np.int32)
-    neighbours = position[mdp.neighbours[order]]
-    neighbours = np.where(neighbours >= 0, neighbours,
-                          np.arange(order.size, dtype=np.int32)[:, None])
+    neighbours = np.empty((order.size, 4), dtype=np.int32)
+    kernels.renumbered_neighbours(mdp.neighbours, order, position, neighbours)
     moves = np.clip(policy[order], 0, 3).astype(np.int8)
-    return _Numbering(order, neighbours, moves, tables)
+    return _Numbering(order, neighbours, moves, tables,
+                      window_bounds(order.size, level_width(mdp.distances_to_destination())))
 
 
 def _kernel_policy_values(mdp: GridMDP, policy: np.ndarray, entry_costs: np.ndarray,
@@ -295,10 +300,11 @@ def _kernel_policy_values(mdp: GridMDP, policy: np.ndarray, entry_costs: np.ndar
 
     ``start``: ``(num_cells, k)`` values to start from (default 0).
 
-    Lagged Gauss-Seidel sweeps until the relative residual ``max |T_pi x - x| / max(1,
-    max x)`` of every column is below ``_KERNEL_RESIDUAL_TOLERANCE`` (or stalls at
-    round-off); where the lagged sweeps stall, plain sweeps finish
-    (``iteration.lagged_then_plain``). Returns ``(num_cells, k)``.
+    Gauss-Seidel sweeps until the relative residual ``max |T_pi x - x| / max(1, max x)``
+    (maximum over all columns, relative to the largest value of any) is below
+    ``_KERNEL_RESIDUAL_TOLERANCE`` (or stalls at round-off): lagged sweeps while they
+    make progress, windowed ones to finish (``iteration.lagged_then_windowed``).
+    Returns ``(num_cells, k)``.
     """
     from navexplain.planning import kernels
 
@@ -310,18 +316,26 @@ def _kernel_policy_values(mdp: GridMDP, policy: np.ndarray, entry_costs: np.ndar
         after[1:] += start[numbering.order[1:]]  # x(D) = 0 stays
     residuals = np.empty(cost.shape[1])
 
-    def sweeps(lagged: bool, change_tolerance: float, max_sweeps: int) -> None:
+    def lagged(change_tolerance: float, max_sweeps: int) -> None:
         kernels.policy_sweeps(neighbours, tables.weights, tables.stay_probability, cost,
-                              after, moves, change_tolerance, max_sweeps, lagged)
+                              after, moves, change_tolerance, max_sweeps)
+
+    def windowed(change_tolerance: float, max_passes: int) -> None:
+        kernels.windowed_policy_sweeps(neighbours, tables.weights, tables.stay_probability,
+                                       cost, after, moves, numbering.bounds,
+                                       change_tolerance, max_passes)
 
     def relative_residual() -> float:
-        # Relative to the values, as round-off is: entry costs may all be 0 or all be 1.
+        # Relative to the largest values, as round-off is; one scale for all columns: a
+        # small expectation beside a large one (E[crowded] beside the total cost) needs
+        # no more absolute precision than the large one has (the band's safest policy at
+        # 1000x1000 took 44 windowed passes at a scale of its own, 8 at the total's).
         kernels.policy_residuals(neighbours, tables.weights, tables.stay_probability, cost,
                                  after, moves, residuals)
-        scale = np.maximum(1.0, (after - cost).max(axis=0, initial=0.0))
-        return float((residuals / scale).max())
+        return float(residuals.max() / max(1.0, (after - cost).max(initial=0.0)))
 
-    lagged_then_plain(sweeps, relative_residual, _KERNEL_RESIDUAL_TOLERANCE, patience=4)
+    lagged_then_windowed(lagged, windowed, relative_residual, _KERNEL_RESIDUAL_TOLERANCE,
+                         lambda: ROUND_OFF)
     values = np.full((mdp.num_cells, cost.shape[1]), np.inf)
     values[numbering.order] = after - cost
     values[mdp.destination] = 0.0

@@ -27,7 +27,6 @@ from navexplain.planning import (
     arrival,
     format_route,
     load_map,
-    nominal_route,
     route_statistics,
 )
 from navexplain.sim.cli.arguments import (
@@ -67,7 +66,7 @@ def plan_document(plan: Plan) -> dict:
     ``probability`` and its ``error_bound``, the exact value lying within it).
     """
     mdp = plan.mdp
-    route = nominal_route(mdp, plan.policy)
+    route = plan.route
     # The plan's values order the evaluation sweeps (each cell after those its moves lead to).
     statistics = route_statistics(mdp, plan.policy, guide=plan.values,
                                   crowd_weight=plan.crowd_weight)
@@ -108,7 +107,7 @@ def draw_route(plan: Plan, route: tuple[RouteStep, ...] | None = None,
     symbols = [[grid_map.kind(grid_map.cell(r, c)).symbol for c in range(grid_map.num_cols)]
                for r in range(grid_map.num_rows)]
     drawn = [row.copy() for row in symbols]
-    for step in route or nominal_route(plan.mdp, plan.policy):
+    for step in route or plan.route:
         if step.action in _ARROWS and step.cell != grid_map.start:
             row, col = grid_map.row_col(step.cell)
             drawn[row][col] = _ARROWS[step.action]
