@@ -1,0 +1,161 @@
+"""The iteration schedule shared by the solver and the policy evaluation, and its windows.
+
+``lagged_then_windowed`` is driven here by scripted residuals (what the sweeps would
+report), so each rule of the schedule is checked on its own; the windowed kernels are
+checked on real maps against the plain NumPy solver, with a spy proving they ran.
+"""
+
+import itertools
+
+import numpy as np
+import pytest
+from navexplain.planning import GridMDP, Objective, TransitionModel, kernels, solve
+from navexplain.planning.iteration import (
+    LAGGED_PATIENCE,
+    LAGGED_SWEEPS_PER_CHECK,
+    MAX_WINDOWED_PASSES,
+    WINDOW_PASSES,
+    lagged_then_windowed,
+    level_width,
+    window_bounds,
+)
+from navexplain.planning.solver import RESIDUAL_TOLERANCE
+from navexplain.sim.bench.maps import make_map
+
+
+class Script:
+    """Callbacks for ``lagged_then_windowed`` that replay scripted residuals.
+
+    ``residuals``: the residual before any sweep, then one per lagged check or windowed
+    pass, in the order they run; the last one repeats when the script runs out.
+    """
+
+    def __init__(self, *residuals: float) -> None:
+        self.residuals = list(residuals)
+        self.calls: list[str] = []
+
+    def lagged(self, change_tolerance: float, max_sweeps: int) -> None:
+        assert max_sweeps == LAGGED_SWEEPS_PER_CHECK
+        self.calls.append("lagged")
+
+    def windowed(self, change_tolerance: float, max_passes: int) -> None:
+        assert max_passes == WINDOW_PASSES and change_tolerance > 0
+        self.calls.append("windowed")
+
+    def residual(self) -> float:
+        return self.residuals.pop(0) if len(self.residuals) > 1 else self.residuals[0]
+
+    def run(self, tolerance: float = 1e-10, round_off: float = 0.0) -> float:
+        return lagged_then_windowed(self.lagged, self.windowed, self.residual, tolerance,
+                                    lambda: round_off)
+
+
+def test_a_start_within_the_tolerance_sweeps_nothing():
+    script = Script(1e-11)
+    assert script.run() == 1e-11
+    assert script.calls == []
+
+
+def test_lagged_sweeps_that_converge_finish_alone():
+    # The maze's trace: 0.1, then 3e-11 after one check.
+    script = Script(0.1, 3e-11)
+    assert script.run() == 3e-11
+    assert script.calls == ["lagged"]
+
+
+def test_close_to_the_fixed_point_lagged_sweeps_must_fall_tenfold_a_check():
+    # The open floor's trace: 0.1 at the start, 2 after the first check (it never falls
+    # below 0.1 again): the windows take over at once.
+    script = Script(0.1, 2.0, 0.3, 1e-3, 1e-6, 1e-9, 1e-11)
+    assert script.run() == 1e-11
+    assert script.calls == ["lagged"] + ["windowed"] * 5
+    # Tenfold and more, they go on.
+    script = Script(0.3, 1e-2, 5e-9, 5e-12)
+    assert script.run() == 5e-12
+    assert script.calls == ["lagged"] * 3
+
+
+def test_far_from_the_fixed_point_lagged_sweeps_go_on_while_they_reach_new_minima():
+    # The safest route on a random map: 30, 40, 40, 30, ... then a sudden fall.
+    trace = [30.0, 40.0, 40.0, 30.0, 30.0, 20.0, 20.0, 10.0, 2.0, 1e-5, 5e-11]
+    script = Script(*trace)
+    assert script.run() == 5e-11
+    assert script.calls == ["lagged"] * (len(trace) - 1)
+
+
+def test_lagged_sweeps_that_stall_far_away_give_way_to_the_windows():
+    trace = [10.0, 7.0] + [9.0] * LAGGED_PATIENCE + [1e-11]
+    script = Script(*trace)
+    assert script.run() == 1e-11
+    assert script.calls == ["lagged"] * (1 + LAGGED_PATIENCE) + ["windowed"]
+
+
+def test_windows_go_on_through_a_residual_that_rises_and_falls():
+    # The first windowed passes on an open floor: 0.4, 2, 0.7, 1, 0.5, ... (once, four
+    # passes without a new minimum ended the solve with an error bound of 1.7).
+    trace = [0.1, 0.4, 2.0, 0.7, 1.0, 0.5, 0.45, 0.6, 0.2, 1e-3, 1e-11]
+    script = Script(*trace)
+    assert script.run() == 1e-11
+    assert script.calls.count("windowed") == len(trace) - 2
+
+
+def test_windows_stop_short_only_at_round_off_or_after_their_limit():
+    # Round-off keeps the residual at 3e-10 above a tolerance of 1e-10: four passes
+    # without a new minimum, then the residual reached is returned.
+    script = Script(0.1, 0.5, 3e-10)
+    assert script.run(round_off=1e-9) == 3e-10
+    assert script.calls == ["lagged"] + ["windowed"] * 5
+    # Above round-off the windows go on, to their limit.
+    script = Script(0.1, 0.5, 3e-3)
+    assert script.run(round_off=1e-9) == 3e-3
+    assert script.calls.count("windowed") == MAX_WINDOWED_PASSES
+
+
+@pytest.mark.parametrize(("count", "width"), [(2, 1.0), (50, 1.0), (1000, 7.5), (10**5, 800.0)])
+def test_windows_cover_the_order_and_overlap_by_half(count, width):
+    bounds = window_bounds(count, width, levels=16)
+    assert bounds[0] == 1 and bounds[-1] == bounds[-2] == count
+    windows = [(bounds[k], bounds[k + 2]) for k in range(bounds.size - 2)]
+    covered = np.zeros(count, dtype=int)
+    for first, last in windows:
+        covered[first:last] += 1
+    assert covered[0] == 0 and np.all(covered[1:] >= 1)  # the destination is never swept
+    half = max(1, round(16 * width / 2))
+    for (first, last), (after, _) in itertools.pairwise(windows):
+        assert after - first == half and last - first <= 2 * half
+
+
+def test_level_width_is_cells_per_breadth_first_level():
+    mdp = GridMDP(make_map("open", 30))
+    distances = mdp.distances_to_destination()
+    assert level_width(distances) == pytest.approx(900 / 59)  # 0 .. 58 moves away
+
+
+@pytest.mark.parametrize(("model", "size"), [
+    (TransitionModel(), 160),
+    (TransitionModel(success_probability=0.6, stay_weight=0, left_weight=1, right_weight=1,
+                     back_weight=3), 120),
+], ids=["equal-split", "unequal-split"])
+@pytest.mark.parametrize("kind", ["open", "band"])
+def test_the_windowed_sweeps_solve_the_bellman_equation(monkeypatch, model, size, kind):
+    # From these sizes on the lagged sweeps stop short (exact ties) and the windows must
+    # finish; the paper's equal split and a general one take their own branch there.
+    # The values must satisfy Bellman's equation to the residual bound (its solution is
+    # unique), checked by the vectorised NumPy backup.
+    passes = []
+    windowed_sweeps = kernels.windowed_sweeps
+
+    def spy(*arguments):
+        passes.append(arguments[3])  # the side probability (-1 for a general split)
+        return windowed_sweeps(*arguments)
+
+    monkeypatch.setattr(kernels, "windowed_sweeps", spy)
+    mdp = GridMDP(make_map(kind, size), model)
+    plan = solve(mdp, Objective.SHORTEST, kernel=True)
+    assert passes, "the windowed sweeps did not run"
+    assert (passes[0] >= 0) == (model == TransitionModel())
+    assert plan.error_bound <= 2 * RESIDUAL_TOLERANCE
+    inside = np.arange(mdp.num_cells) != mdp.destination
+    backed = mdp.bellman_backup(plan.values, 0.0)
+    assert np.abs(backed[inside].min(axis=1) - plan.values[inside]).max() <= RESIDUAL_TOLERANCE
+    assert plan.q_values[inside] == pytest.approx(backed[inside], rel=1e-12)
