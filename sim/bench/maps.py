@@ -6,7 +6,8 @@ solver in its own way:
 
 - ``random``: 20% obstacles and 10% crowded cells drawn independently per cell with
   ``numpy.random.default_rng(seed)``; the start is the free cell nearest the top-left
-  corner that can reach the destination.
+  corner that can reach the destination (a destination walled in by obstacles gets the
+  last row and column next to it opened until it is not).
 - ``open``: no obstacles, nothing crowded. Many moves tie exactly (by symmetry), which
   makes greedy sweeps cycle.
 - ``maze``: a perfect maze by the recursive backtracker (randomised depth-first search,
@@ -54,6 +55,19 @@ def _random_kinds(size: int, rng: np.random.Generator) -> tuple[np.ndarray, str]
     kinds[-1, -1] = CellKind.DESTINATION
     kinds[0, 0] = CellKind.START
     distances = GridMDP(GridMap(kinds.copy())).distances_to_destination().reshape(size, size)
+    reach = 1
+    while (reach < 2 * size
+           and np.count_nonzero(distances >= 0) < np.count_nonzero(draw >= OBSTACLE_SHARE) // 2):
+        # The corner is walled in (one map in 25 draws obstacles on both its neighbours;
+        # seed 0 at 3000x3000 did): open the last row and column next to it, a cell
+        # more each time, until the destination joins the floor.
+        kinds[-1, -1 - reach:-1][kinds[-1, -1 - reach:-1] == CellKind.OBSTACLE] = (
+            CellKind.CORRIDOR)
+        kinds[-1 - reach:-1, -1][kinds[-1 - reach:-1, -1] == CellKind.OBSTACLE] = (
+            CellKind.CORRIDOR)
+        reach *= 2
+        distances = GridMDP(GridMap(kinds.copy())).distances_to_destination().reshape(size,
+                                                                                       size)
     if distances[0, 0] < 0:  # the corner is cut off: start from the nearest reachable cell
         rows, cols = np.nonzero(distances >= 0)
         nearest = int(np.argmin(rows + cols))

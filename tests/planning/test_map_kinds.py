@@ -148,6 +148,18 @@ def test_map_kinds_are_seeded_and_solvable(kind):
     assert mdp.distances_to_destination()[mdp.start] > 0
 
 
+@pytest.mark.parametrize("seed", [9, 11, 14, 24])
+def test_a_random_map_whose_destination_is_walled_in_is_opened(seed):
+    # These seeds draw obstacles on both neighbours of the 12x12 corner (3000x3000 with
+    # seed 0 did too, and the start then landed on the destination: no map at all).
+    draw = np.random.default_rng(seed).random((12, 12))
+    assert draw[-1, -2] < 0.2 and draw[-2, -1] < 0.2
+    mdp = GridMDP(make_map("random", 12, seed))
+    reached = np.count_nonzero(mdp.distances_to_destination() >= 0)
+    assert reached >= np.count_nonzero(mdp.free) // 2
+    assert mdp.distances_to_destination()[mdp.start] > 0
+
+
 def test_an_unknown_map_kind_names_the_kinds():
     with pytest.raises(ValueError, match="unknown map kind 'cave'; expected one of random, "
                                          "open, maze, band"):
