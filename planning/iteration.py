@@ -115,7 +115,7 @@ def level_width(distances: np.ndarray) -> float:
     return reached.size / (1.0 + reached.max(initial=0))
 
 
-def lagged_then_windowed(lagged, windowed, residual, tolerance: float,
+def lagged_then_windowed(lagged, windowed, residual, tolerance: float, values: np.ndarray,
                          round_off=lambda: 0.0, patience: int = 4) -> float:
     """Converge with lagged sweeps while they make progress, then with windowed ones.
 
@@ -130,15 +130,23 @@ def lagged_then_windowed(lagged, windowed, residual, tolerance: float,
     30, 40, 40, 30, ..., 2, 1e-5, 5e-11 (far from the fixed point windows crawl: this
     one stays lagged).
 
+    ``values``: the array the sweeps update in place; where no lagged check improved on
+    the start's residual, the windows start from the start's values (on a 2000x2000
+    open floor one check took the start's 0.1 to 5, and windows from there stayed at 0.6
+    for 100 passes: 41 s, against 5.6 s from the start). Only the start is kept: on the
+    band's safest route the residual rises and falls (10, 7, 8, 10, 10) and the last
+    values are the better start, whatever their residual says.
+
     The windows run until the residual is at most ``tolerance``. Their residual is not
     monotone (0.4, 2, 0.7, 1, 0.5 in the first passes on an open floor), so they stop
     early only at round-off: ``patience`` passes without a new smallest residual once it
     is below ``round_off()`` (the residual that round-off of the current values alone
-    can leave), or after ``MAX_WINDOWED_PASSES``. Returns the last residual: above ``tolerance``
-    only then, and callers state it in their error bounds.
+    can leave), or after ``MAX_WINDOWED_PASSES``. Returns the last residual: above
+    ``tolerance`` only then, and callers state it in their error bounds.
     """
-    reached = residual()
+    reached = start = residual()
     smallest, best, stalled = reached, np.inf, 0
+    started = values.copy() if reached > tolerance else values
     while reached > tolerance:
         lagged(tolerance / 2, LAGGED_SWEEPS_PER_CHECK)
         current = residual()
@@ -147,6 +155,10 @@ def lagged_then_windowed(lagged, windowed, residual, tolerance: float,
         best, stalled = (current, 0) if current < best else (best, stalled + 1)
         if stalled >= LAGGED_PATIENCE or (smallest <= WINDOWED_BELOW and not fell):
             break
+    if smallest == start < reached:  # no check improved on the start: start again from it
+        values[...] = started
+        reached = start
+    del started
     best, stalled = reached, 0
     for _ in range(MAX_WINDOWED_PASSES):
         if reached <= tolerance or (stalled >= patience and best <= round_off()):

@@ -292,6 +292,7 @@ def _kernel_iteration(mdp: GridMDP, weight: float,
                                         n.cost, n.after, q_values)
 
     residual = lagged_then_windowed(lagged, windowed, bellman_residual, tolerance,
+                                    numbered.after,
                                     lambda: ROUND_OFF * float(numbered.after.max()))
     q_swept = np.empty((count, 4))
     bellman_residual(q_swept)  # the same residual, now with the Q-values

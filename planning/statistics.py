@@ -335,7 +335,7 @@ def _kernel_policy_values(mdp: GridMDP, policy: np.ndarray, entry_costs: np.ndar
         return float(residuals.max() / max(1.0, (after - cost).max(initial=0.0)))
 
     lagged_then_windowed(lagged, windowed, relative_residual, _KERNEL_RESIDUAL_TOLERANCE,
-                         lambda: ROUND_OFF)
+                         after, lambda: ROUND_OFF)
     values = np.full((mdp.num_cells, cost.shape[1]), np.inf)
     values[numbering.order] = after - cost
     values[mdp.destination] = 0.0

@@ -33,21 +33,24 @@ class Script:
     def __init__(self, *residuals: float) -> None:
         self.residuals = list(residuals)
         self.calls: list[str] = []
+        self.values = np.zeros(1)  # each lagged check adds 1, each windowed pass 100
 
     def lagged(self, change_tolerance: float, max_sweeps: int) -> None:
         assert max_sweeps == LAGGED_SWEEPS_PER_CHECK
         self.calls.append("lagged")
+        self.values += 1
 
     def windowed(self, change_tolerance: float, max_passes: int) -> None:
         assert max_passes == WINDOW_PASSES and change_tolerance > 0
         self.calls.append("windowed")
+        self.values += 100
 
     def residual(self) -> float:
         return self.residuals.pop(0) if len(self.residuals) > 1 else self.residuals[0]
 
     def run(self, tolerance: float = 1e-10, round_off: float = 0.0) -> float:
         return lagged_then_windowed(self.lagged, self.windowed, self.residual, tolerance,
-                                    lambda: round_off)
+                                    self.values, lambda: round_off)
 
 
 def test_a_start_within_the_tolerance_sweeps_nothing():
@@ -66,9 +69,11 @@ def test_lagged_sweeps_that_converge_finish_alone():
 def test_close_to_the_fixed_point_lagged_sweeps_must_fall_tenfold_a_check():
     # The open floor's trace: 0.1 at the start, 2 after the first check (it never falls
     # below 0.1 again): the windows take over at once.
+    # The windows start from the values before that check, whose residual was smaller.
     script = Script(0.1, 2.0, 0.3, 1e-3, 1e-6, 1e-9, 1e-11)
     assert script.run() == 1e-11
     assert script.calls == ["lagged"] + ["windowed"] * 5
+    assert script.values[0] == 500
     # Tenfold and more, they go on.
     script = Script(0.3, 1e-2, 5e-9, 5e-12)
     assert script.run() == 5e-12
@@ -88,6 +93,7 @@ def test_lagged_sweeps_that_stall_far_away_give_way_to_the_windows():
     script = Script(*trace)
     assert script.run() == 1e-11
     assert script.calls == ["lagged"] * (1 + LAGGED_PATIENCE) + ["windowed"]
+    assert script.values[0] == 1 + LAGGED_PATIENCE + 100  # on from the last check
 
 
 def test_windows_go_on_through_a_residual_that_rises_and_falls():
