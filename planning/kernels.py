@@ -43,7 +43,6 @@ __all__ = [
     "dijkstra_order",
     "equal_split_sweeps",
     "generating_residual",
-    "generating_sweeps",
     "optimal_sweeps",
     "policy_order",
     "policy_residuals",
@@ -627,59 +626,6 @@ def policy_residuals(neighbours, weights, stay_probability, entry_costs, after, 
             # after - c = x: the backup of x is ``backed``; compare with x(s).
             residuals[cost] = max(residuals[cost],
                                   abs(backed - (after[cell, cost] - entry_costs[cell, cost])))
-
-
-@numba.njit(**_JIT)
-def generating_sweeps(neighbours, weights, stay_probability, policy, growth, values,
-                      tolerance, max_sweeps):  # pragma: no cover - compiled
-    """Gauss-Seidel sweeps of ``h(s) = z sum_s' P(s'|s, pi(s)) h(s')``, ``h(D) = 1``.
-
-    ``h(s) = E_s[z^T]`` (``T`` the steps to the destination, ``z = growth > 1``): the
-    moment generating function of the arrival time, finite while ``z`` is below the
-    inverse of the decay rate of ``P(T > t)``. Numbered as in ``policy_sweeps``. The
-    analogue of its lagged differences, for a solution that grows geometrically: a
-    neighbour not yet updated enters as ``h(s) * (h(n) / h(s))_old``, its lagged ratio
-    (plain Gauss-Seidel needed 336 sweeps on a random 1000x1000 map). Values that
-    overflow become inf (a valid, useless bound there). Stops when a sweep's largest
-    relative change is below ``tolerance``; returns the number of sweeps.
-    """
-    count = values.shape[0]
-    for sweep in range(max_sweeps):
-        change = 0.0
-        for cell in range(1, count):
-            here = values[cell]
-            if here == np.inf:
-                continue
-            move = policy[cell]
-            coupling = growth * stay_probability
-            total = 0.0
-            for direction in range(4):
-                target = neighbours[cell, direction]
-                weight = growth * weights[move, direction]
-                if target == cell:
-                    coupling += weight
-                elif target > cell:
-                    coupling += weight * (values[target] / here)
-                else:
-                    total += weight * values[target]
-            if coupling > _MAX_LAGGED_COUPLING:  # lagged ratios too large: plain update
-                coupling = growth * stay_probability
-                total = 0.0
-                for direction in range(4):
-                    target = neighbours[cell, direction]
-                    if target == cell:
-                        coupling += growth * weights[move, direction]
-                    else:
-                        total += growth * weights[move, direction] * values[target]
-            value = total / (1.0 - coupling) if coupling < 1.0 else np.inf
-            if not value < 1e300:
-                values[cell] = np.inf
-                continue
-            change = max(change, abs(value - here) / value)
-            values[cell] = value
-        if change < tolerance:
-            return sweep + 1
-    return max_sweeps
 
 
 @numba.njit(**_JIT)

@@ -66,12 +66,11 @@ _NEGLIGIBLE_MASS = 1e-24
 #: about ``e^-100``, and ``E_s[z^T]`` stays below overflow (``e^690``) from every cell
 #: whose expected steps are below 2.3 times ``steps`` (beyond, it counts as infinite).
 _MAX_LOG_GROWTH, _TAIL_EXPONENT = 0.05, 300.0
-#: Sweeps of ``E[z^T]`` stop at this relative change; the bound is used when the
-#: relative residual times ``steps`` is at most 0.1. At most ``_GENERATING_SWEEPS``:
-#: the safest policy on a random 1000x1000 map needs 88; where ``E[z^T]`` is infinite
-#: for this ``z`` (cells that mostly stay put: band safest) the sweeps never settle, and
-#: the wavefront must run anyway.
-_GENERATING_TOLERANCE, _GENERATING_SWEEPS = 1e-7, 200
+#: ``E[z^T]`` is solved by rounds of windowed sweeps (``_GENERATING_PASSES`` passes a
+#: window), at most ``_GENERATING_ROUNDS``, until its bound at the origin is below the
+#: tolerance: the band's safest route at 1000x1000 took 11-16 rounds (1.6-1.9 s), where
+#: the wavefront it spares took 5-7 s. Two passes a window needed over 40 rounds.
+_GENERATING_PASSES, _GENERATING_ROUNDS = 6, 24
 #: Scales ``a`` tried for the supersolution ``exp(a E[steps])`` (each capped so that
 #: ``a E[steps]`` at the origin stays below ``_TAIL_EXPONENT``).
 _SUPERSOLUTION_SCALES = (0.05, 0.1, 0.2, 0.4)
@@ -408,8 +407,8 @@ def arrival(mdp: GridMDP, policy: np.ndarray, steps: int, cell: int | None = Non
     by Markov's inequality, ``P_s(T > r) <= E_s[z^T] / z^r`` for any ``z > 1``.
     ``E_s[z^T]`` is bounded by ``exp(a E_s[steps])`` when that is a supersolution
     (``kernels.supersolution_growth``; the expected steps of the last
-    ``route_statistics`` of this policy and guide), else by solving its linear system
-    (``kernels.generating_sweeps``).
+    ``route_statistics`` of this policy and guide), else by windowed sweeps of its linear
+    system, certified whatever their residual (``_generating_bound``).
     On long routes the bound at the start is already tiny (``T`` concentrates near
     ``E[T]``, far below twice the nominal steps), and nothing is pushed at all. The
     error bound is exact arithmetic on the dropped masses and that tail bound.
@@ -444,7 +443,7 @@ def _kernel_arrival(mdp: GridMDP, policy: np.ndarray, steps: int, origin: int,
     tables = numbering.tables
     bound, log_growth = _supersolution_bound(numbering, steps, origin)
     if bound is None:
-        bound, log_growth = _generating_bound(numbering, steps)
+        bound, log_growth = _generating_bound(numbering, steps, origin)
     grid_bound = np.empty(0)
     if bound is not None:
         grid_bound = np.full(mdp.num_cells, np.inf)
@@ -488,8 +487,22 @@ def _supersolution_bound(numbering: _Numbering, steps: int,
         return np.exp(scale * expected), log_growth
 
 
-def _generating_bound(numbering: _Numbering, steps: int) -> tuple[np.ndarray | None, float]:
-    """``(bound, log z)`` with ``bound >= E[z^T]`` from a solve of ``E[z^T]``, or None."""
+def _generating_bound(numbering: _Numbering, steps: int,
+                      origin: int) -> tuple[np.ndarray | None, float]:
+    """``(h, log z')`` with ``z' P h <= h`` off the destination, ``h(D) = 1``, ``h >= 1``.
+
+    Such an ``h`` bounds the tail as ``E[z^T]`` would: ``z'^t h(X_t)`` is a
+    supermartingale until the arrival, so ``P_s(T > r) <= h(s) z'^-r``. It comes from
+    rounds of windowed sweeps of ``h = z P h`` (``kernels.windowed_policy_sweeps`` with
+    the weights scaled by ``z`` and no costs), started from ``exp(theta E[steps]) >= 1``
+    (every sweep keeps ``h >= 1``: the rows of ``P`` sum to 1); whatever residual
+    ``r = max (z P h - h) / h`` is left, ``z' = z / (1 + r)`` makes ``h`` exact for the
+    claim, so the bound needs no
+    convergence, only ``z' > 1``. The rounds stop once the bound at the origin is below
+    ``ARRIVAL_TOLERANCE / 2``. (The lagged-ratio sweeps used before diverged on the
+    band's safest route: values of 1e142 and a residual of 1e10 after 2000 sweeps.)
+    ``(None, 0)`` when no ``z' > 1`` is reached (``E[z^T]`` infinite or overflowing).
+    """
     from navexplain.planning import kernels
 
     tables = numbering.tables
@@ -497,16 +510,27 @@ def _generating_bound(numbering: _Numbering, steps: int) -> tuple[np.ndarray | N
     # wherever the route's mass can be, and z^-steps is small enough to bound the tail.
     log_growth = min(_MAX_LOG_GROWTH, _TAIL_EXPONENT / max(steps, 1))
     growth = float(np.exp(log_growth))
-    generating = np.ones(numbering.order.size)
-    kernels.generating_sweeps(numbering.neighbours, tables.weights, tables.stay_probability,
-                              numbering.moves, growth, generating, _GENERATING_TOLERANCE,
-                              _GENERATING_SWEEPS)
-    residual = kernels.generating_residual(numbering.neighbours, tables.weights,
-                                           tables.stay_probability, numbering.moves, growth,
-                                           generating)
-    if not residual * max(steps, 1) <= 0.1:
+    # From exp(theta E[steps]) when the statistics left the expected steps (the first
+    # order of E[z^T]; random safest 1000x1000: 14 rounds from 1, 2.3 s), else from 1.
+    expected = _MEMO["steps"] if _MEMO["numbering"] is numbering else None
+    start = np.zeros(numbering.order.size) if expected is None else expected
+    values = np.exp(np.minimum(log_growth * start, 700.0))[:, None]
+    no_cost = np.zeros_like(values)
+    here = int(np.flatnonzero(numbering.order == origin)[0])
+    valid = np.nan
+    with np.errstate(over="ignore", invalid="ignore"):
+        for _ in range(_GENERATING_ROUNDS):
+            kernels.windowed_policy_sweeps(numbering.neighbours, tables.weights * growth,
+                                           tables.stay_probability * growth, no_cost,
+                                           values, numbering.moves, numbering.bounds, 0.0,
+                                           _GENERATING_PASSES)
+            residual = kernels.generating_residual(numbering.neighbours, tables.weights,
+                                                   tables.stay_probability, numbering.moves,
+                                                   growth, values[:, 0])
+            valid = log_growth - np.log1p(residual)
+            if valid > 0 and (np.log(values[here, 0]) - valid * steps
+                              <= np.log(ARRIVAL_TOLERANCE / 2)):
+                break
+    if not valid > 0:  # NaN (overflow) included
         return None, 0.0
-    # The relative error of the values is at most about the residual times the expected
-    # steps (E[z^T] is a martingale along the chain), far below 1 here: twice the
-    # values bound E[z^T] from above.
-    return 2.0 * generating, log_growth
+    return values[:, 0], float(valid)

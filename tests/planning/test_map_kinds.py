@@ -18,6 +18,7 @@ from navexplain.planning import (
     policy_values,
     route_statistics,
     solve,
+    statistics,
 )
 from navexplain.sim.bench.maps import KINDS, make_map
 
@@ -125,6 +126,35 @@ def test_the_expected_steps_bound_the_tail_after_the_statistics(kind):
     fast = arrival(mdp, plan.policy, steps, kernel=True, guide=plan.values)
     full = arrival(mdp, plan.policy, steps, kernel=False)
     assert 0.0 < fast.error_bound <= ARRIVAL_TOLERANCE
+    assert abs(fast.probability - full.probability) <= fast.error_bound + 1e-14
+
+
+@pytest.mark.parametrize("kind", ["random", "band"])
+def test_the_solved_tail_bound_is_a_supersolution(plans, kind):
+    # The safest routes of these maps have dead ends beside crowds, so exp(a E[steps])
+    # is no supersolution and E[z^T] is solved by windowed sweeps: whatever their
+    # residual, h >= 1, h(D) = 1 and z' P h <= h must hold in every cell, checked here
+    # with NumPy's own backup, and the arrival must match the full propagation.
+    compiled, _ = plans[kind, Objective.SAFEST]
+    mdp = compiled.mdp
+    route_statistics(mdp, compiled.policy, kernel=True, guide=compiled.values,
+                     crowd_weight=compiled.crowd_weight)
+    steps = 2 * (len(nominal_route(mdp, compiled.policy)) - 1)
+    numbering = statistics._numbering(mdp, compiled.policy, compiled.values)
+    assert statistics._supersolution_bound(numbering, steps, mdp.start)[0] is None
+    bound, log_growth = statistics._generating_bound(numbering, steps, mdp.start)
+    assert bound is not None and log_growth > 0
+    h = np.full(mdp.num_cells, np.inf)
+    h[numbering.order] = bound
+    assert h[mdp.destination] == 1.0 and np.all(bound >= 1.0)
+    moves = np.clip(compiled.policy.astype(np.int64), 0, 3)
+    cells = np.flatnonzero(np.isfinite(compiled.values) & (np.arange(mdp.num_cells)
+                                                         != mdp.destination))
+    backed = sum(probability * h[targets[cells, moves[cells]]]
+                 for targets, probability in mdp.slip_targets())
+    assert np.all(np.exp(log_growth) * backed <= h[cells] * (1 + 1e-12))
+    fast = arrival(mdp, compiled.policy, steps, kernel=True, guide=compiled.values)
+    full = arrival(mdp, compiled.policy, steps, kernel=False)
     assert abs(fast.probability - full.probability) <= fast.error_bound + 1e-14
 
 
