@@ -231,12 +231,12 @@ def _plain_update(neighbours, weights, stay_probability, entry_cost, after,
 
 
 @numba.njit(**_JIT)
-def optimal_sweeps(neighbours, weights, stay_probability, entry_cost, order, after,
-                   tolerance, max_sweeps):  # pragma: no cover - compiled
+def optimal_sweeps(neighbours, weights, stay_probability, entry_cost, after, tolerance,
+                   max_sweeps):  # pragma: no cover - compiled
     """Lagged Gauss-Seidel sweeps of the optimal Bellman equation on ``after = V + c``.
 
-    The cells must be numbered in sweep order (``order`` increasing; the destination,
-    cell 0, excluded). Each sweep runs forward (destination side first; alternating
+    The cells must be numbered in sweep order (the destination 0, not swept; every other
+    cell in turn). Each sweep runs forward (destination side first; alternating
     directions took 1.7 times as many sweeps) and updates each cell to the fixed point
     of its own equation, ``U(s) = c(s) + min_a Q(s, a)``, in which the not yet updated
     upstream neighbours enter as ``U(s) + (U(n) - U(s))_lagged``: their lagged
@@ -252,8 +252,7 @@ def optimal_sweeps(neighbours, weights, stay_probability, entry_cost, order, aft
     """
     for sweep in range(max_sweeps):
         change = 0.0
-        for position in range(order.shape[0]):
-            cell = order[position]
+        for cell in range(1, after.shape[0]):
             best = _lagged_value(weights, stay_probability, entry_cost[cell],
                                  _lagged_terms(neighbours, after, cell))
             if best == np.inf:
@@ -326,35 +325,38 @@ def windowed_sweeps(neighbours, weights, stay_probability, side_probability, ent
 
 @numba.njit(**_JIT)
 def equal_split_sweeps(neighbours, weights, success_probability, side_probability,
-                       stay_probability, entry_cost, order, after, tolerance,
+                       stay_probability, entry_cost, after, tolerance,
                        max_sweeps):  # pragma: no cover - compiled
     """``optimal_sweeps`` for slip models whose left, right and back weights are equal.
 
     With ``p`` the probability of each sideways or backward slip,
     ``Q(s, a) = 1 + p_stay U(s) + p * sum_m U(n_m) + (p_int - p) U(n_a)``: the move
     enters only through ``U(n_a)``, so two candidates per cell replace four, the best
-    move among directions without self-coupling and the best among those with it.
+    move among directions without self-coupling and the best among those with it. The
+    two are compared by cross-multiplying, so a cell costs one division (18 ns against
+    24 with two, random 1000x1000, safest).
     """
     gain = success_probability - side_probability
     for sweep in range(max_sweeps):
         change = 0.0
-        for position in range(order.shape[0]):
-            cell = order[position]
-            cost = entry_cost[cell]
+        for cell in range(1, after.shape[0]):
             v0, v1, v2, v3, c0, c1, c2, c3 = _lagged_terms(neighbours, after, cell)
             coupled = c0 + c1 + c2 + c3
-            base = 1.0 + cost + side_probability * (v0 + v1 + v2 + v3)
+            base = 1.0 + entry_cost[cell] + side_probability * (v0 + v1 + v2 + v3)
             shared = stay_probability + side_probability * coupled
             free_best = min(min(np.inf if c0 else v0, np.inf if c1 else v1),
                             min(np.inf if c2 else v2, np.inf if c3 else v3))
             coupled_best = min(min(v0 if c0 else np.inf, v1 if c1 else np.inf),
                                min(v2 if c2 else np.inf, v3 if c3 else np.inf))
-            best = np.inf
-            if coupled < 4.0 and shared < 1.0:
-                best = (base + gain * free_best) / (1.0 - shared)
-            if coupled > 0.0 and shared + gain < 1.0 - 1e-12:
-                best = min(best, (base + gain * coupled_best) / (1.0 - shared - gain))
-            if best == np.inf:  # every direction upstream or blocked: the plain update
+            free, free_share = base + gain * free_best, 1.0 - shared
+            lagged, lagged_share = base + gain * coupled_best, 1.0 - shared - gain
+            has_free = coupled < 4.0 and free_share > 0.0
+            has_lagged = coupled > 0.0 and lagged_share > 1e-12
+            if has_free and (not has_lagged or free * lagged_share <= lagged * free_share):
+                best = free / free_share
+            elif has_lagged:
+                best = lagged / lagged_share
+            else:  # every direction upstream or blocked: the plain update
                 best = _plain_update(neighbours, weights, stay_probability, entry_cost,
                                      after, cell)
             change = max(change, abs(best - after[cell]))

@@ -270,11 +270,11 @@ def _kernel_iteration(mdp: GridMDP, weight: float,
         n = numbered
         if equal_split:
             kernels.equal_split_sweeps(n.neighbours, tables.weights, model.success_probability,
-                                       side, tables.stay_probability, n.cost, n.sweep, n.after,
+                                       side, tables.stay_probability, n.cost, n.after,
                                        change_tolerance, max_sweeps)
         else:
             kernels.optimal_sweeps(n.neighbours, tables.weights, tables.stay_probability,
-                                   n.cost, n.sweep, n.after, change_tolerance, max_sweeps)
+                                   n.cost, n.after, change_tolerance, max_sweeps)
 
     def windowed(change_tolerance: float, max_passes: int) -> None:
         nonlocal numbered
@@ -323,7 +323,6 @@ class _Numbered:
         self.neighbours = np.empty((order.size, 4), dtype=np.int32)
         kernels.renumbered_neighbours(mdp.neighbours, order, position, self.neighbours)
         self.cost = entry_cost[order]
-        self.sweep = np.arange(1, order.size)
 
     def renumbered(self, mdp: GridMDP, entry_cost: np.ndarray, width: float) -> _Numbered:
         """The same cells numbered by their current values (destination first).
