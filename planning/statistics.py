@@ -315,14 +315,20 @@ def _kernel_policy_values(mdp: GridMDP, policy: np.ndarray, entry_costs: np.ndar
         after[1:] += start[numbering.order[1:]]  # x(D) = 0 stays
     residuals = np.empty(cost.shape[1])
 
+    def scale() -> float:
+        """The largest value: the residual and the changes are relative to it."""
+        return max(1.0, float((after - cost).max(initial=0.0)))
+
     def lagged(change_tolerance: float, max_sweeps: int) -> None:
         kernels.policy_sweeps(neighbours, tables.weights, tables.stay_probability, cost,
-                              after, moves, change_tolerance, max_sweeps)
+                              after, moves, change_tolerance * scale(), max_sweeps)
 
     def windowed(change_tolerance: float, max_passes: int) -> None:
+        # The kernels compare absolute changes (relative ones made the windows of the
+        # band's safest policy sweep 3700 times too long: 18 passes of 13 sweeps).
         kernels.windowed_policy_sweeps(neighbours, tables.weights, tables.stay_probability,
                                        cost, after, moves, numbering.bounds,
-                                       change_tolerance, max_passes)
+                                       change_tolerance * scale(), max_passes)
 
     def relative_residual() -> float:
         # Relative to the largest values, as round-off is; one scale for all columns: a
@@ -331,7 +337,7 @@ def _kernel_policy_values(mdp: GridMDP, policy: np.ndarray, entry_costs: np.ndar
         # 1000x1000 took 44 windowed passes at a scale of its own, 8 at the total's).
         kernels.policy_residuals(neighbours, tables.weights, tables.stay_probability, cost,
                                  after, moves, residuals)
-        return float(residuals.max() / max(1.0, (after - cost).max(initial=0.0)))
+        return float(residuals.max()) / scale()
 
     lagged_then_windowed(lagged, windowed, relative_residual, _KERNEL_RESIDUAL_TOLERANCE,
                          after, lambda: ROUND_OFF)
