@@ -123,12 +123,13 @@ def lagged_then_windowed(lagged, windowed, residual, tolerance: float, values: n
     ``windowed(change_tolerance, max_passes)`` one pass of windowed sweeps over the whole
     order. Lagged sweeps run ``LAGGED_SWEEPS_PER_CHECK`` at a time and give way to the
     windows once they stall (``LAGGED_PATIENCE`` checks without a new minimum) or, once
-    the residual has been below ``WINDOWED_BELOW``, as soon as a check does not cut it
-    by ``LAGGED_NEAR_FALL``: close to the fixed point windows gain more. Traces at
-    1000x1000 (residual per check of 16): open floor 0.1 (start), 2, 2, 0.3, 0.8, then
-    0.1 for ever (exact ties); maze 0.1, 3e-11; random 0.3, 1e-2, 5e-9; random safest
-    30, 40, 40, 30, ..., 2, 1e-5, 5e-11 (far from the fixed point windows crawl: this
-    one stays lagged).
+    the residual has been below ``WINDOWED_BELOW``, as soon as two checks in a row do
+    not cut it by ``LAGGED_NEAR_FALL``: close to the fixed point windows gain more.
+    Traces (residual per check of 16): open floor 1000x1000 0.1 (start), 2, 2, 0.3,
+    0.8, then 0.1 for ever (exact ties), 2000x2000 0.1, 10, 3, 2; maze 0.1, 3e-11;
+    random 1000x1000 0.3, 1e-2, 5e-9, 2000x2000 0.3, 0.6, 4e-4, 9e-10 (one bad check:
+    windows from there took 15 s, the lagged sweeps 3 s); random safest 30, 40, 40, 30,
+    ..., 2, 1e-5, 5e-11 (far from the fixed point windows crawl: this one stays lagged).
 
     ``values``: the array the sweeps update in place; where no lagged check improved on
     the start's residual, the windows start from the start's values (on a 2000x2000
@@ -145,15 +146,15 @@ def lagged_then_windowed(lagged, windowed, residual, tolerance: float, values: n
     ``tolerance`` only then, and callers state it in their error bounds.
     """
     reached = start = residual()
-    smallest, best, stalled = reached, np.inf, 0
+    smallest, best, stalled, slow = reached, np.inf, 0, 0
     started = values.copy() if reached > tolerance else values
     while reached > tolerance:
         lagged(tolerance / 2, LAGGED_SWEEPS_PER_CHECK)
         current = residual()
-        fell = current < reached * LAGGED_NEAR_FALL
+        slow = 0 if current < reached * LAGGED_NEAR_FALL else slow + 1
         reached, smallest = current, min(smallest, current)
         best, stalled = (current, 0) if current < best else (best, stalled + 1)
-        if stalled >= LAGGED_PATIENCE or (smallest <= WINDOWED_BELOW and not fell):
+        if stalled >= LAGGED_PATIENCE or (smallest <= WINDOWED_BELOW and slow >= 2):
             break
     if smallest == start < reached:  # no check improved on the start: start again from it
         values[...] = started

@@ -67,17 +67,17 @@ def test_lagged_sweeps_that_converge_finish_alone():
 
 
 def test_close_to_the_fixed_point_lagged_sweeps_must_fall_tenfold_a_check():
-    # The open floor's trace: 0.1 at the start, 2 after the first check (it never falls
-    # below 0.1 again): the windows take over at once.
-    # The windows start from the values before that check, whose residual was smaller.
-    script = Script(0.1, 2.0, 0.3, 1e-3, 1e-6, 1e-9, 1e-11)
+    # The 2000x2000 open floor's trace: 0.1 at the start, then 10 and 3 (it never falls
+    # below 0.1 again): after two checks that do not fall tenfold the windows take
+    # over, from the start's values (its residual was the smallest).
+    script = Script(0.1, 10.0, 3.0, 1e-3, 1e-6, 1e-9, 1e-11)
     assert script.run() == 1e-11
-    assert script.calls == ["lagged"] + ["windowed"] * 5
-    assert script.values[0] == 500
-    # Tenfold and more, they go on.
-    script = Script(0.3, 1e-2, 5e-9, 5e-12)
-    assert script.run() == 5e-12
-    assert script.calls == ["lagged"] * 3
+    assert script.calls == ["lagged"] * 2 + ["windowed"] * 4
+    assert script.values[0] == 400
+    # One bad check is forgiven (the 2000x2000 random map: 0.3, 0.6, 4e-4, 9e-10, ...).
+    script = Script(0.3, 0.6, 4e-4, 9e-10, 2e-11)
+    assert script.run() == 2e-11
+    assert script.calls == ["lagged"] * 4
 
 
 def test_far_from_the_fixed_point_lagged_sweeps_go_on_while_they_reach_new_minima():
@@ -102,17 +102,17 @@ def test_windows_go_on_through_a_residual_that_rises_and_falls():
     trace = [0.1, 0.4, 2.0, 0.7, 1.0, 0.5, 0.45, 0.6, 0.2, 1e-3, 1e-11]
     script = Script(*trace)
     assert script.run() == 1e-11
-    assert script.calls.count("windowed") == len(trace) - 2
+    assert script.calls == ["lagged"] * 2 + ["windowed"] * (len(trace) - 3)
 
 
 def test_windows_stop_short_only_at_round_off_or_after_their_limit():
     # Round-off keeps the residual at 3e-10 above a tolerance of 1e-10: four passes
     # without a new minimum, then the residual reached is returned.
-    script = Script(0.1, 0.5, 3e-10)
+    script = Script(0.1, 0.5, 0.6, 3e-10)
     assert script.run(round_off=1e-9) == 3e-10
-    assert script.calls == ["lagged"] + ["windowed"] * 5
+    assert script.calls == ["lagged"] * 2 + ["windowed"] * 5
     # Above round-off the windows go on, to their limit.
-    script = Script(0.1, 0.5, 3e-3)
+    script = Script(0.1, 0.5, 0.6, 3e-3)
     assert script.run(round_off=1e-9) == 3e-3
     assert script.calls.count("windowed") == MAX_WINDOWED_PASSES
 
@@ -138,14 +138,14 @@ def test_level_width_is_cells_per_breadth_first_level():
 
 
 @pytest.mark.parametrize(("model", "size"), [
-    (TransitionModel(), 160),
+    (TransitionModel(), 200),
     (TransitionModel(success_probability=0.6, stay_weight=0, left_weight=1, right_weight=1,
-                     back_weight=3), 120),
+                     back_weight=3), 200),
 ], ids=["equal-split", "unequal-split"])
-@pytest.mark.parametrize("kind", ["open", "band"])
-def test_the_windowed_sweeps_solve_the_bellman_equation(monkeypatch, model, size, kind):
-    # From these sizes on the lagged sweeps stop short (exact ties) and the windows must
-    # finish; the paper's equal split and a general one take their own branch there.
+def test_the_windowed_sweeps_solve_the_bellman_equation(monkeypatch, model, size):
+    # From these sizes on the lagged sweeps on an open floor stop short (exact ties) and
+    # the windows must finish; the paper's equal split and a general one take their own
+    # branch there.
     # The values must satisfy Bellman's equation to the residual bound (its solution is
     # unique), checked by the vectorised NumPy backup.
     passes = []
@@ -156,7 +156,7 @@ def test_the_windowed_sweeps_solve_the_bellman_equation(monkeypatch, model, size
         return windowed_sweeps(*arguments)
 
     monkeypatch.setattr(kernels, "windowed_sweeps", spy)
-    mdp = GridMDP(make_map(kind, size), model)
+    mdp = GridMDP(make_map("open", size), model)
     plan = solve(mdp, Objective.SHORTEST, kernel=True)
     assert passes, "the windowed sweeps did not run"
     assert (passes[0] >= 0) == (model == TransitionModel())
