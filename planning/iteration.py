@@ -42,17 +42,17 @@ KERNEL_MIN_CELLS = 1024
 #: 256 sweeps of the cycle with 64 sweeps a check). Demanding that the residual halve
 #: gave up on slow starts (the safest objective on random maps: 30, 40, 40, 30, ...).
 LAGGED_PATIENCE, LAGGED_SWEEPS_PER_CHECK = 3, 16
-#: Windowed sweeps take over from lagged ones that no longer halve a residual that has
+#: Windowed sweeps take over from lagged ones that no longer cut a residual that has
 #: been below this (absolute, in steps of cost): on a 1000x1000 open floor the lagged
 #: sweeps went from 0.1 to a cycle at 0.1 in 200 sweeps (3.7 s), where windows settle
 #: everything in 125 sweeps' worth of cell updates (1 s); far from the fixed point (the
 #: safest objective on crowded maps, residuals of 10 and more) windows crawl and
 #: lagged sweeps do better.
 WINDOWED_BELOW = 1.0
-#: Below ``WINDOWED_BELOW`` the lagged sweeps go on only while each check cuts the
-#: residual at least this much: windows gain a factor of 10 in about 10 sweeps' worth
-#: of updates; lagged sweeps that merely halved it in 16 (the expected crowded entries
-#: from 0 on a random 1000x1000 map) took 0.9 s where windows took 0.2 s.
+#: Below ``WINDOWED_BELOW`` the lagged sweeps go on only while no two checks in a row
+#: fail to cut the residual at least this much: windows gain a factor of 10 in about 10
+#: sweeps' worth of updates; lagged sweeps that merely halved it in 16 (the expected
+#: crowded entries from 0 on a random 1000x1000 map) took 0.9 s where windows took 0.2.
 LAGGED_NEAR_FALL = 0.1
 #: Breadth-first levels per window of ``windowed_sweeps`` and the most passes per
 #: window between residual checks. Measured on 1000x1000 open floors: 8-16 levels and
