@@ -474,10 +474,11 @@ def _supersolution_bound(numbering: _Numbering, steps: int,
     from navexplain.planning import kernels
 
     expected = _MEMO["steps"] if _MEMO["numbering"] is numbering else None
-    if expected is None:
+    position = _position(numbering, origin)
+    if expected is None or position is None:
         return None, 0.0
     tables = numbering.tables
-    here = float(expected[np.flatnonzero(numbering.order == origin)[0]])
+    here = float(expected[position])
     best = (np.inf, 0.0, 0.0)
     for scale in _SUPERSOLUTION_SCALES:
         scale = min(scale, _TAIL_EXPONENT / max(here, 1.0))
@@ -522,7 +523,9 @@ def _generating_bound(numbering: _Numbering, steps: int,
     start = np.zeros(numbering.order.size) if expected is None else expected
     values = np.exp(np.minimum(log_growth * start, 700.0))[:, None]
     no_cost = np.zeros_like(values)
-    here = int(np.flatnonzero(numbering.order == origin)[0])
+    here = _position(numbering, origin)
+    if here is None:
+        return None, 0.0
     valid = np.nan
     with np.errstate(over="ignore", invalid="ignore"):
         for _ in range(_GENERATING_ROUNDS):
@@ -540,3 +543,9 @@ def _generating_bound(numbering: _Numbering, steps: int,
     if not valid > 0:  # NaN (overflow) included
         return None, 0.0
     return values[:, 0], float(valid)
+
+
+def _position(numbering: _Numbering, cell: int) -> int | None:
+    """The number of ``cell`` in ``numbering``, or None where the policy is not proper."""
+    found = np.flatnonzero(numbering.order == cell)
+    return int(found[0]) if found.size else None

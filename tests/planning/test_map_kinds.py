@@ -13,6 +13,7 @@ from navexplain.planning import (
     Action,
     GridMDP,
     Objective,
+    TransitionModel,
     arrival,
     nominal_route,
     policy_values,
@@ -194,3 +195,19 @@ def test_an_unknown_map_kind_names_the_kinds():
     with pytest.raises(ValueError, match="unknown map kind 'cave'; expected one of random, "
                                          "open, maze, band"):
         make_map("cave", 10)
+
+
+def test_the_arrival_from_a_cell_the_policy_never_leaves_is_zero_not_an_error():
+    # Without slips, two cells whose moves lead into each other never arrive; the tail
+    # bounds know no number for such a cell (it is not in their numbering) and must
+    # leave the answer to the wavefront, which finds the probability 0 exactly.
+    mdp = GridMDP(make_map("open", 40), TransitionModel(success_probability=1.0))
+    plan = solve(mdp, Objective.SHORTEST, kernel=True)
+    policy = plan.policy.copy()
+    left, right = mdp.grid_map.cell(5, 5), mdp.grid_map.cell(5, 6)
+    policy[left], policy[right] = Action.EAST, Action.WEST
+    route_statistics(mdp, policy, cell=mdp.start, kernel=True, guide=plan.values,
+                     crowd_weight=plan.crowd_weight)
+    trapped = arrival(mdp, policy, 200, cell=left, kernel=True, guide=plan.values)
+    assert trapped == (0.0, 0.0)
+    assert arrival(mdp, policy, 200, cell=left, kernel=False) == trapped
