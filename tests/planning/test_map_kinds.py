@@ -88,6 +88,15 @@ def test_exact_ties_on_an_open_floor_go_to_the_first_move(kernel):
     assert not np.any((plan.policy == Action.NORTH) | (plan.policy == Action.WEST))
 
 
+def checked_arrival(mdp, policy, values, steps):
+    """The compiled arrival (guided by ``values``) and the full propagation's, checked to
+    agree within the compiled one's error bound."""
+    fast = arrival(mdp, policy, steps, kernel=True, guide=values)
+    full = arrival(mdp, policy, steps, kernel=False)
+    assert abs(fast.probability - full.probability) <= fast.error_bound + 1e-14
+    return fast, full
+
+
 @KIND
 @OBJECTIVES
 def test_the_wavefront_is_within_its_bound_of_the_full_propagation(plans, kind, objective):
@@ -95,11 +104,9 @@ def test_the_wavefront_is_within_its_bound_of_the_full_propagation(plans, kind, 
     mdp = compiled.mdp
     nominal = len(nominal_route(mdp, compiled.policy)) - 1
     for steps in (nominal, 2 * nominal, 6 * nominal):
-        fast = arrival(mdp, compiled.policy, steps, kernel=True, guide=compiled.values)
-        full = arrival(mdp, compiled.policy, steps, kernel=False)
+        fast, full = checked_arrival(mdp, compiled.policy, compiled.values, steps)
         assert full.error_bound == 0.0
         assert 0.0 <= fast.error_bound <= ARRIVAL_TOLERANCE
-        assert abs(fast.probability - full.probability) <= fast.error_bound + 1e-14
 
 
 def test_the_tail_bound_ends_the_wavefront_early_on_a_long_route():
@@ -109,10 +116,8 @@ def test_the_tail_bound_ends_the_wavefront_early_on_a_long_route():
     mdp = GridMDP(make_map("maze", 41, seed=1))
     plan = solve(mdp, Objective.SHORTEST, kernel=True)
     steps = 2 * (len(nominal_route(mdp, plan.policy)) - 1)
-    fast = arrival(mdp, plan.policy, steps, kernel=True, guide=plan.values)
-    full = arrival(mdp, plan.policy, steps, kernel=False)
+    fast, _ = checked_arrival(mdp, plan.policy, plan.values, steps)
     assert 0.0 < fast.error_bound <= ARRIVAL_TOLERANCE
-    assert abs(fast.probability - full.probability) <= fast.error_bound + 1e-14
 
 
 @pytest.mark.parametrize("kind", ["open", "band"])
@@ -124,10 +129,8 @@ def test_the_expected_steps_bound_the_tail_after_the_statistics(kind):
     route_statistics(mdp, plan.policy, kernel=True, guide=plan.values,
                      crowd_weight=plan.crowd_weight)
     steps = 2 * (len(nominal_route(mdp, plan.policy)) - 1)
-    fast = arrival(mdp, plan.policy, steps, kernel=True, guide=plan.values)
-    full = arrival(mdp, plan.policy, steps, kernel=False)
+    fast, _ = checked_arrival(mdp, plan.policy, plan.values, steps)
     assert 0.0 < fast.error_bound <= ARRIVAL_TOLERANCE
-    assert abs(fast.probability - full.probability) <= fast.error_bound + 1e-14
 
 
 @pytest.mark.parametrize("rounds", [None, 1], ids=["converged", "one-round"])
@@ -160,9 +163,7 @@ def test_the_solved_tail_bound_is_a_supersolution(plans, kind, rounds, monkeypat
     backed = sum(probability * h[targets[cells, moves[cells]]]
                  for targets, probability in mdp.slip_targets())
     assert np.all(np.exp(log_growth) * backed <= h[cells] * (1 + 1e-12))
-    fast = arrival(mdp, compiled.policy, steps, kernel=True, guide=compiled.values)
-    full = arrival(mdp, compiled.policy, steps, kernel=False)
-    assert abs(fast.probability - full.probability) <= fast.error_bound + 1e-14
+    checked_arrival(mdp, compiled.policy, compiled.values, steps)
 
 
 @KIND
