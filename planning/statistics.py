@@ -473,7 +473,7 @@ def _supersolution_bound(numbering: _Numbering, steps: int,
     """
     from navexplain.planning import kernels
 
-    expected = _MEMO["steps"] if _MEMO["numbering"] is numbering else None
+    expected = _memo_steps(numbering)
     position = _position(numbering, origin)
     if expected is None or position is None:
         return None, 0.0
@@ -519,7 +519,7 @@ def _generating_bound(numbering: _Numbering, steps: int,
     growth = float(np.exp(log_growth))
     # From exp(theta E[steps]) when the statistics left the expected steps (the first
     # order of E[z^T]; random safest 1000x1000: 14 rounds from 1, 2.3 s), else from 1.
-    expected = _MEMO["steps"] if _MEMO["numbering"] is numbering else None
+    expected = _memo_steps(numbering)
     start = np.zeros(numbering.order.size) if expected is None else expected
     values = np.exp(np.minimum(log_growth * start, 700.0))[:, None]
     no_cost = np.zeros_like(values)
@@ -549,3 +549,8 @@ def _position(numbering: _Numbering, cell: int) -> int | None:
     """The number of ``cell`` in ``numbering``, or None where the policy is not proper."""
     found = np.flatnonzero(numbering.order == cell)
     return int(found[0]) if found.size else None
+
+
+def _memo_steps(numbering: _Numbering) -> np.ndarray | None:
+    """The expected steps the last ``route_statistics`` left for ``numbering``, if any."""
+    return _MEMO["steps"] if _MEMO["numbering"] is numbering else None
