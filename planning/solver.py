@@ -14,9 +14,10 @@ policy is proper there.
 Method: value iteration with each cell's self-loop (staying put, bumping into a wall)
 solved exactly. Small maps use vectorised Jacobi sweeps in NumPy from the breadth-first
 distances; large maps (``KERNEL_MIN_CELLS``) use Gauss-Seidel sweeps in a compiled kernel
-(``navexplain.planning.kernels``) from the costs of a relaxed deterministic problem
-(breadth-first distances over the expected progress per step for ``w = 0``; Dijkstra on
-the expected one-step costs otherwise), in the order of those costs, with the cells
+(``navexplain.planning.kernels``) from above, ``START_ABOVE`` times the costs of a
+relaxed deterministic problem (breadth-first distances over the expected progress per
+step for ``w = 0``; Dijkstra on the expected one-step costs otherwise), in the order of
+those costs, with the cells
 renumbered in that order (forward sweeps): lagged sweeps first, then, renumbered in the
 order of their values, plain sweeps window by window to finish
 (``iteration.lagged_then_windowed``). No transition matrix is built: the neighbour
@@ -58,8 +59,8 @@ from navexplain.planning.iteration import (
 from navexplain.planning.mdp import Action, GridMDP, Objective, SlipKind
 from navexplain.planning.statistics import RouteStep, format_route, nominal_route, policy_values
 
-__all__ = ["GREEDY_TIE_TOLERANCE", "RESIDUAL_TOLERANCE", "TIE_TOLERANCE", "Plan", "evaluate_policy",
-           "solve"]
+__all__ = ["GREEDY_TIE_TOLERANCE", "RESIDUAL_TOLERANCE", "START_ABOVE", "TIE_TOLERANCE", "Plan",
+           "evaluate_policy", "solve"]
 
 #: Relative tolerance under which two move costs count as tied when compared by callers.
 TIE_TOLERANCE = 1e-9
@@ -67,6 +68,17 @@ TIE_TOLERANCE = 1e-9
 GREEDY_TIE_TOLERANCE = 1e-13
 #: Default bound on the Bellman residual (absolute): values within relative 1e-10.
 RESIDUAL_TOLERANCE = 1e-10
+#: The compiled solver starts from the relaxed problem's costs times this, above the
+#: optimal values: the relaxation leaves out where slips lead, so its costs are close to
+#: the optimum on open floors (within 0.5 %) and far below it where slips lead into
+#: crowds or round obstacles. From below, value iteration converges slowly on crowded
+#: maps: a cell takes the move towards its lowest neighbour, and a neighbour not yet swept
+#: holds a stale underestimate, so the minimum picks it, and the correct values reach out
+#: from the destination a few levels a sweep (random 1000x1000, safest: a front of
+#: unconverged cells, 240 sweeps). From above a stale neighbour looks worse than it is and
+#: the minimum takes the updated one: 63 sweeps; shortest 45 either way, a maze 16, open
+#: floors' windows as many. 1.3 to 2 made no difference there; 1 is the old start.
+START_ABOVE = 1.5
 _NO_ACTION = -1
 
 
@@ -237,10 +249,11 @@ def _kernel_iteration(mdp: GridMDP, weight: float,
                       tolerance: float) -> tuple[np.ndarray, np.ndarray, float]:
     """Compiled Gauss-Seidel value iteration, certified by the Bellman residual.
 
-    Starting values and sweep order: breadth-first distances divided by the expected
-    progress per step ``p_intended - p_back`` for ``w = 0``; otherwise the costs of the
-    relaxed problem of ``kernels.dijkstra_order`` (expected one-step costs, no slips
-    astray), which is the same for ``w = 0`` but needs a heap.
+    Sweep order: breadth-first distances divided by the expected progress per step
+    ``p_intended - p_back`` for ``w = 0``; otherwise the costs of the relaxed problem of
+    ``kernels.dijkstra_order`` (expected one-step costs, no slips astray), which is the
+    same for ``w = 0`` but needs a heap. Starting values: those costs times
+    ``START_ABOVE`` (see there).
     """
     from navexplain.planning import kernels
 
@@ -261,7 +274,7 @@ def _kernel_iteration(mdp: GridMDP, weight: float,
                                        1.0 + entry_cost, progress, values, order)
     _reachable(mdp, np.isfinite(values))
     order = order[:count]  # the destination first; its value stays 0
-    numbered = _Numbered(mdp, order, entry_cost, values[order] + entry_cost[order])
+    numbered = _Numbered(mdp, order, entry_cost, START_ABOVE * values[order] + entry_cost[order])
     side = model.probability(SlipKind.LEFT)
     equal_split = (model.left_weight == model.right_weight == model.back_weight
                    and model.success_probability > side)

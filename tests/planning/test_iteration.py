@@ -9,7 +9,7 @@ import itertools
 
 import numpy as np
 import pytest
-from navexplain.planning import GridMDP, Objective, TransitionModel, kernels, solve
+from navexplain.planning import GridMDP, Objective, TransitionModel, kernels, solve, solver
 from navexplain.planning.iteration import (
     LAGGED_PATIENCE,
     LAGGED_SWEEPS_PER_CHECK,
@@ -138,14 +138,15 @@ def test_level_width_is_cells_per_breadth_first_level():
 
 
 @pytest.mark.parametrize(("model", "size"), [
-    (TransitionModel(), 200),
+    (TransitionModel(), 300),
     (TransitionModel(success_probability=0.6, stay_weight=0, left_weight=1, right_weight=1,
                      back_weight=3), 200),
 ], ids=["equal-split", "unequal-split"])
 def test_the_windowed_sweeps_solve_the_bellman_equation(monkeypatch, model, size):
     # From these sizes on the lagged sweeps on an open floor stop short (exact ties) and
-    # the windows must finish; the paper's equal split and a general one take their own
-    # branch there.
+    # the windows must finish (started above the optimum, the paper's split solves a
+    # 200x200 floor without them); the paper's equal split and a general one take their
+    # own branch there.
     # The values must satisfy Bellman's equation to the residual bound (its solution is
     # unique), checked by the vectorised NumPy backup.
     passes = []
@@ -165,3 +166,30 @@ def test_the_windowed_sweeps_solve_the_bellman_equation(monkeypatch, model, size
     backed = mdp.bellman_backup(plan.values, 0.0)
     assert np.abs(backed[inside].min(axis=1) - plan.values[inside]).max() <= RESIDUAL_TOLERANCE
     assert plan.q_values[inside] == pytest.approx(backed[inside], rel=1e-12)
+
+
+def test_starting_above_the_optimum_takes_fewer_sweeps_on_crowded_maps(monkeypatch):
+    # From the relaxed costs themselves (below the optimum on crowded maps) the minimum
+    # prefers neighbours not yet swept, whose values are stale underestimates; from above
+    # it does not (see ``solver.START_ABOVE``). Both starts reach the same values.
+    sweeps = []
+    equal_split_sweeps = kernels.equal_split_sweeps
+
+    def spy(*arguments):
+        sweeps.append(equal_split_sweeps(*arguments))
+        return sweeps[-1]
+
+    monkeypatch.setattr(kernels, "equal_split_sweeps", spy)
+    chosen, counts = solver.START_ABOVE, {}
+    for above in (1.0, chosen):
+        monkeypatch.setattr(solver, "START_ABOVE", above)
+        counts[above] = 0
+        for seed in range(3):
+            mdp = GridMDP(make_map("random", 300, seed))
+            sweeps.clear()
+            plan = solve(mdp, Objective.SAFEST, kernel=True)
+            counts[above] += sum(sweeps)
+            reference = solve(mdp, Objective.SAFEST, kernel=False)
+            finite = np.isfinite(reference.values)
+            assert plan.values[finite] == pytest.approx(reference.values[finite], rel=1e-9)
+    assert counts[chosen] <= 0.75 * counts[1.0], counts
