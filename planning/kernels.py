@@ -44,6 +44,7 @@ __all__ = [
     "equal_split_sweeps",
     "generating_residual",
     "optimal_sweeps",
+    "policy_couplings",
     "policy_order",
     "policy_residuals",
     "policy_sweeps",
@@ -511,36 +512,62 @@ def _reverse_search(counts, sources, queue, head, tail, marked):  # pragma: no c
 
 
 @numba.njit(**_JIT)
-def _policy_coupling(neighbours, weights, stay_probability, move, cell,
-                     lagged):  # pragma: no cover - compiled
-    """Per direction: 1.0 where ``U(n_m)`` enters through ``U(s)`` (blocked, or lagged).
+def policy_couplings(neighbours, weights, stay_probability, policy, lagged,
+                     codes):  # pragma: no cover - compiled
+    """Per cell: its move and the directions whose ``U(n_m)`` enters through ``U(s)``.
 
-    A neighbour numbered after ``cell`` is not yet updated in this sweep: with
-    ``lagged`` it enters by its lagged difference ``U(s) + (U(n) - U(s))_old``, so a
-    sweep does not feed the stale level of the values upstream back (three times fewer
-    sweeps than plain Gauss-Seidel on random maps). Falls back to plain Gauss-Seidel
-    where more than ``_MAX_LAGGED_COUPLING`` would enter through ``U(s)``. Returns
-    ``(l0, l1, l2, l3, coupling)``, ``coupling`` the total probability that enters
-    through ``U(s)``.
+    ``codes[cell] = 16 * move + mask``, bit ``m`` of ``mask`` set where direction ``m``
+    is blocked (the cell itself) or, with ``lagged``, numbered after the cell: not yet
+    updated in a sweep, such a neighbour enters by its lagged difference ``U(s) + (U(n) -
+    U(s))_old``, so a sweep does not feed the stale level of the values upstream back
+    (three times fewer sweeps than plain Gauss-Seidel on random maps). Where more than
+    ``_MAX_LAGGED_COUPLING`` would enter through ``U(s)``, only the blocked directions
+    do (plain Gauss-Seidel). The policy and the numbering are fixed for all the sweeps
+    of an evaluation, so this is worked out once, not in every sweep (8 ns a cell and
+    sweep for two costs against 18: random 1000x1000).
     """
-    t0, t1, t2, t3 = (neighbours[cell, 0], neighbours[cell, 1], neighbours[cell, 2],
-                      neighbours[cell, 3])
-    w0, w1, w2, w3 = weights[move, 0], weights[move, 1], weights[move, 2], weights[move, 3]
-    for attempt in range(2):
-        later = lagged and attempt == 0
-        l0 = 1.0 if t0 == cell or (later and t0 > cell) else 0.0
-        l1 = 1.0 if t1 == cell or (later and t1 > cell) else 0.0
-        l2 = 1.0 if t2 == cell or (later and t2 > cell) else 0.0
-        l3 = 1.0 if t3 == cell or (later and t3 > cell) else 0.0
-        coupling = stay_probability + w0 * l0 + w1 * l1 + w2 * l2 + w3 * l3
-        if coupling <= _MAX_LAGGED_COUPLING or not later:
-            break
-    return l0, l1, l2, l3, coupling
+    codes[0] = 0  # the destination: never swept
+    for cell in range(1, policy.shape[0]):
+        move = policy[cell]
+        blocked, later = 0, 0
+        coupling = stay_probability
+        for direction in range(4):
+            target = neighbours[cell, direction]
+            if target == cell:
+                blocked |= 1 << direction
+            elif target > cell:
+                later |= 1 << direction
+                coupling += weights[move, direction]
+        for direction in range(4):
+            if blocked & (1 << direction):
+                coupling += weights[move, direction]
+        mask = blocked | later if lagged and coupling <= _MAX_LAGGED_COUPLING else blocked
+        codes[cell] = 16 * move + mask
 
 
 @numba.njit(**_JIT)
-def _policy_pass(neighbours, weights, stay_probability, entry_costs, after, policy, first,
-                 last, lagged):  # pragma: no cover - compiled
+def _coupling_tables(weights, stay_probability):  # pragma: no cover - compiled
+    """For each code of ``policy_couplings``: the coupled weight and ``1 / (1 - coupling)``.
+
+    ``coupled = sum of weights[move, m]`` over the mask's directions, ``coupling =
+    stay_probability + coupled``: the probability that enters through ``U(s)`` (below 1
+    in every cell swept: a proper policy's move leaves the cell with some probability).
+    """
+    coupled = np.zeros(64)
+    inverse = np.zeros(64)
+    for code in range(64):
+        move, mask = code >> 4, code & 15
+        for direction in range(4):
+            if mask & (1 << direction):
+                coupled[code] += weights[move, direction]
+        kept = 1.0 - stay_probability - coupled[code]
+        inverse[code] = 1.0 / kept if kept > 0.0 else np.inf  # no proper cell has kept 0
+    return coupled, inverse
+
+
+@numba.njit(**_JIT)
+def _policy_pass(neighbours, weights, coupled, inverse, entry_costs, after, codes, first,
+                 last):  # pragma: no cover - compiled
     """One forward pass of ``policy_sweeps`` over cells ``first .. last - 1``.
 
     Returns the largest change.
@@ -548,27 +575,25 @@ def _policy_pass(neighbours, weights, stay_probability, entry_costs, after, poli
     costs = after.shape[1]
     change = 0.0
     for cell in range(first, last):
-        move = policy[cell]
-        l0, l1, l2, l3, coupling = _policy_coupling(neighbours, weights, stay_probability,
-                                                    move, cell, lagged)
+        code = codes[cell]
+        move = code >> 4
+        shared, scale = coupled[code], inverse[code]
         t0, t1, t2, t3 = (neighbours[cell, 0], neighbours[cell, 1], neighbours[cell, 2],
                           neighbours[cell, 3])
         w0, w1, w2, w3 = (weights[move, 0], weights[move, 1], weights[move, 2],
                           weights[move, 3])
         for cost in range(costs):
             here = after[cell, cost]
-            total = (entry_costs[cell, cost] + w0 * (after[t0, cost] - l0 * here)
-                     + w1 * (after[t1, cost] - l1 * here)
-                     + w2 * (after[t2, cost] - l2 * here)
-                     + w3 * (after[t3, cost] - l3 * here))
-            value = total / (1.0 - coupling)
+            value = scale * (entry_costs[cell, cost] + w0 * after[t0, cost]
+                             + w1 * after[t1, cost] + w2 * after[t2, cost]
+                             + w3 * after[t3, cost] - shared * here)
             change = max(change, abs(value - here))
             after[cell, cost] = value
     return change
 
 
 @numba.njit(**_JIT)
-def policy_sweeps(neighbours, weights, stay_probability, entry_costs, after, policy,
+def policy_sweeps(neighbours, weights, stay_probability, entry_costs, after, codes,
                   tolerance, max_sweeps):  # pragma: no cover - compiled
     """Lagged Gauss-Seidel sweeps of ``x_j(s) = sum_s' P(s'|s, pi(s)) (c_j(s') + x_j(s'))``.
 
@@ -580,32 +605,36 @@ def policy_sweeps(neighbours, weights, stay_probability, entry_costs, after, pol
 
         U_j(s) (1 - coupling) = c_j(s) + sum_m w_m (U_j(n_m) - l_m U_j(s)_old),
 
-    ``l_m`` and ``coupling`` from ``_policy_coupling``. Stops when a sweep's largest
+    ``l_m`` (the mask) and the move from ``codes`` (``policy_couplings`` with
+    ``lagged``), ``coupling = stay + sum_m w_m l_m``. Stops when a sweep's largest
     change is below ``tolerance``; returns the number of sweeps.
     """
+    coupled, inverse = _coupling_tables(weights, stay_probability)
     for sweep in range(max_sweeps):
-        if _policy_pass(neighbours, weights, stay_probability, entry_costs, after, policy,
-                        1, after.shape[0], True) < tolerance:
+        if _policy_pass(neighbours, weights, coupled, inverse, entry_costs, after, codes,
+                        1, after.shape[0]) < tolerance:
             return sweep + 1
     return max_sweeps
 
 
 @numba.njit(**_JIT)
-def windowed_policy_sweeps(neighbours, weights, stay_probability, entry_costs, after, policy,
+def windowed_policy_sweeps(neighbours, weights, stay_probability, entry_costs, after, codes,
                            bounds, tolerance, max_passes):  # pragma: no cover - compiled
     """Plain Gauss-Seidel for ``policy_sweeps``' equations, window by window.
 
-    Windows as in ``windowed_sweeps`` (and for the same reason: a plain sweep carries a
-    wrong level of values outwards only a few levels at a time). Returns the number of
-    cell updates.
+    ``codes`` from ``policy_couplings`` without ``lagged`` (only the blocked directions
+    enter through ``U(s)``). Windows as in ``windowed_sweeps`` (and for the same reason:
+    a plain sweep carries a wrong level of values outwards only a few levels at a time).
+    Returns the number of cell updates.
     """
+    coupled, inverse = _coupling_tables(weights, stay_probability)
     updates = 0
     for window in range(bounds.shape[0] - 2):
         first, last = bounds[window], bounds[window + 2]
         for _ in range(max_passes):
             updates += last - first
-            if _policy_pass(neighbours, weights, stay_probability, entry_costs, after,
-                            policy, first, last, False) < tolerance:
+            if _policy_pass(neighbours, weights, coupled, inverse, entry_costs, after,
+                            codes, first, last) < tolerance:
                 break
     return updates
 

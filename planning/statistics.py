@@ -233,12 +233,16 @@ class _Numbering(NamedTuple):
     ``order[i]`` is the cell numbered ``i`` (the destination is 0); ``neighbours`` the
     renumbered int32 neighbour table (a direction towards a cell outside counts as
     blocked: the policy gives it probability 0); ``moves`` the policy's moves;
-    ``bounds`` the windows of ``kernels.windowed_policy_sweeps`` over that order.
+    ``lagged`` and ``plain`` their ``kernels.policy_couplings`` codes for the lagged
+    and the windowed sweeps; ``bounds`` the windows of
+    ``kernels.windowed_policy_sweeps`` over that order.
     """
 
     order: np.ndarray
     neighbours: np.ndarray
     moves: np.ndarray
+    lagged: np.ndarray
+    plain: np.ndarray
     tables: SlipTables
     bounds: np.ndarray
 
@@ -288,7 +292,11 @@ def _new_numbering(mdp: GridMDP, policy: np.ndarray,
     neighbours = np.empty((order.size, 4), dtype=np.int32)
     kernels.renumbered_neighbours(mdp.neighbours, order, position, neighbours)
     moves = np.clip(policy[order], 0, 3).astype(np.int8)
-    return _Numbering(order, neighbours, moves, tables,
+    lagged, plain = np.empty(order.size, dtype=np.uint8), np.empty(order.size, dtype=np.uint8)
+    for codes, lag in ((lagged, True), (plain, False)):
+        kernels.policy_couplings(neighbours, tables.weights, tables.stay_probability, moves,
+                                 lag, codes)
+    return _Numbering(order, neighbours, moves, lagged, plain, tables,
                       window_bounds(order.size, level_width(mdp.distances_to_destination())))
 
 
@@ -308,7 +316,7 @@ def _kernel_policy_values(mdp: GridMDP, policy: np.ndarray, entry_costs: np.ndar
     from navexplain.planning import kernels
 
     numbering = _numbering(mdp, policy, guide)
-    tables, neighbours, moves = numbering.tables, numbering.neighbours, numbering.moves
+    tables, neighbours = numbering.tables, numbering.neighbours
     cost = np.ascontiguousarray(entry_costs[numbering.order])
     after = cost.copy()  # after = x + cost
     if start is not None:
@@ -321,13 +329,13 @@ def _kernel_policy_values(mdp: GridMDP, policy: np.ndarray, entry_costs: np.ndar
 
     def lagged(change_tolerance: float, max_sweeps: int) -> None:
         kernels.policy_sweeps(neighbours, tables.weights, tables.stay_probability, cost,
-                              after, moves, change_tolerance * scale(), max_sweeps)
+                              after, numbering.lagged, change_tolerance * scale(), max_sweeps)
 
     def windowed(change_tolerance: float, max_passes: int) -> None:
         # The kernels compare absolute changes (relative ones made the windows of the
         # band's safest policy sweep 3700 times too long: 18 passes of 13 sweeps).
         kernels.windowed_policy_sweeps(neighbours, tables.weights, tables.stay_probability,
-                                       cost, after, moves, numbering.bounds,
+                                       cost, after, numbering.plain, numbering.bounds,
                                        change_tolerance * scale(), max_passes)
 
     def relative_residual() -> float:
@@ -336,7 +344,7 @@ def _kernel_policy_values(mdp: GridMDP, policy: np.ndarray, entry_costs: np.ndar
         # no more absolute precision than the large one has (the band's safest policy at
         # 1000x1000 took 44 windowed passes at a scale of its own, 8 at the total's).
         kernels.policy_residuals(neighbours, tables.weights, tables.stay_probability, cost,
-                                 after, moves, residuals)
+                                 after, numbering.moves, residuals)
         return float(residuals.max()) / scale()
 
     lagged_then_windowed(lagged, windowed, relative_residual, _KERNEL_RESIDUAL_TOLERANCE,
@@ -531,7 +539,7 @@ def _generating_bound(numbering: _Numbering, steps: int,
         for _ in range(_GENERATING_ROUNDS):
             kernels.windowed_policy_sweeps(numbering.neighbours, tables.weights * growth,
                                            tables.stay_probability * growth, no_cost,
-                                           values, numbering.moves, numbering.bounds, 0.0,
+                                           values, numbering.plain, numbering.bounds, 0.0,
                                            _GENERATING_PASSES)
             residual = kernels.generating_residual(numbering.neighbours, tables.weights,
                                                    tables.stay_probability, numbering.moves,

@@ -17,12 +17,14 @@ import numpy as np
 import pytest
 from navexplain.planning import (
     ARRIVAL_TOLERANCE,
+    MOVES,
     Action,
     GridMDP,
     Objective,
     PolicyError,
     TransitionModel,
     arrival,
+    kernels,
     nominal_route,
     parse_map,
     policy_values,
@@ -30,6 +32,7 @@ from navexplain.planning import (
     route_statistics,
     solve,
 )
+from navexplain.planning.iteration import slip_tables
 from navexplain.sim.bench.maps import make_map
 
 BACKENDS = pytest.mark.parametrize("kernel", [False, True], ids=["numpy", "kernel"])
@@ -131,3 +134,23 @@ def test_nominal_route_that_runs_in_a_circle_is_an_error():
     mdp = corridor("S . D")
     with pytest.raises(PolicyError, match="runs in a circle at cell 0"):
         nominal_route(mdp, np.array([EAST, WEST, STOP], dtype=np.int8))
+
+
+def test_the_coupling_codes_lag_later_neighbours_unless_too_much_would_stay():
+    # A corridor numbered 0 (the destination, west), 1, 2 (east); north and south are
+    # walls. Cell 1 moving west: north and south are blocked, east (a back slip, 0.05)
+    # is numbered later and lags, so 0.05 stay + 0.1 + 0.05 enter through U(s). Moving
+    # east, the later neighbour would carry 0.8 more: only the walls couple.
+    north, south, east = (1 << MOVES.index(a) for a in (Action.NORTH, Action.SOUTH, Action.EAST))
+    neighbours = np.array(  # columns in MOVES order: north, south, east, west
+        [[0, 0, 1, 0], [1, 1, 2, 0], [2, 2, 2, 1]], dtype=np.int32)
+    tables = slip_tables(TransitionModel())
+    for move, lagged_mask in ((MOVES.index(Action.WEST), north | south | east),
+                              (MOVES.index(Action.EAST), north | south)):
+        policy = np.array([0, move, MOVES.index(Action.WEST)], dtype=np.int8)
+        for lagged, mask in ((True, lagged_mask), (False, north | south)):
+            codes = np.empty(3, dtype=np.uint8)
+            kernels.policy_couplings(neighbours, tables.weights, tables.stay_probability,
+                                     policy, lagged, codes)
+            assert codes[1] == 16 * move + mask
+            assert codes[2] == 16 * MOVES.index(Action.WEST) + (north | south | east)
