@@ -457,8 +457,9 @@ def proper_cells(neighbours, weights, policy, destination, proper):  # pragma: n
     destination is.
     """
     num_cells = policy.shape[0]
-    # Reverse edges t -> s of every positive-probability move, as a CSR table.
-    counts = np.zeros(num_cells + 1, dtype=np.int64)
+    # Reverse edges t -> s of every positive-probability move, as a CSR table (int32:
+    # at most 4 a cell; half the memory of int64, 144 MB less at 3000x3000).
+    counts = np.zeros(num_cells + 1, dtype=np.int32)
     for cell in range(num_cells):
         move = policy[cell]
         if 0 <= move < 4 and cell != destination:
@@ -468,7 +469,7 @@ def proper_cells(neighbours, weights, policy, destination, proper):  # pragma: n
                     counts[target + 1] += 1
     for cell in range(num_cells):
         counts[cell + 1] += counts[cell]
-    sources = np.empty(counts[num_cells], dtype=np.int64)
+    sources = np.empty(counts[num_cells], dtype=np.int32)
     filled = counts[:-1].copy()
     for cell in range(num_cells):
         move = policy[cell]
@@ -479,7 +480,7 @@ def proper_cells(neighbours, weights, policy, destination, proper):  # pragma: n
                     sources[filled[target]] = cell
                     filled[target] += 1
     can_reach = np.zeros(num_cells, dtype=np.bool_)
-    queue = np.empty(num_cells, dtype=np.int64)
+    queue = np.empty(num_cells, dtype=np.int32)
     can_reach[destination] = True
     queue[0] = destination
     _reverse_search(counts, sources, queue, 0, 1, can_reach)

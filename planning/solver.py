@@ -50,6 +50,7 @@ import numpy as np
 from navexplain.planning.errors import PolicyError, UnreachableDestinationError
 from navexplain.planning.iteration import (
     ROUND_OFF,
+    in_grid_order,
     lagged_then_windowed,
     level_width,
     slip_tables,
@@ -307,13 +308,11 @@ def _kernel_iteration(mdp: GridMDP, weight: float,
     residual = lagged_then_windowed(lagged, windowed, bellman_residual, tolerance,
                                     numbered.after,
                                     lambda: ROUND_OFF * float(numbered.after.max()))
-    q_swept = np.empty((count, 4))
-    bellman_residual(q_swept)  # the same residual, now with the Q-values
-    values = np.full(mdp.num_cells, np.inf)
-    values[numbered.order] = numbered.after - numbered.cost
-    q_values = np.full((mdp.num_cells, 4), np.inf)
-    q_values[numbered.order] = q_swept
+    q_swept = np.full((count + 1, 4), np.inf)  # the last row for the cells left out
+    bellman_residual(q_swept[:count])  # the same residual, now with the Q-values
+    q_values = in_grid_order(q_swept, numbered.rank)
     q_values[mdp.destination] = 0.0
+    values = in_grid_order(np.append(numbered.after - numbered.cost, np.inf), numbered.rank)
     return values, q_values, float(residual)
 
 
@@ -322,7 +321,8 @@ class _Numbered:
 
     Renumbered so that a sweep reads memory in order and a cell's neighbours (one level
     nearer or farther) lie close by: 1.5-2x faster sweeps on large maps than indexing
-    the grid directly. ``order[i]`` is the cell numbered ``i`` (the destination 0);
+    the grid directly. ``order[i]`` is the cell numbered ``i`` (the destination 0),
+    ``rank`` the inverse (-1 for the cells left out);
     ``bounds`` the windows of ``windowed_sweeps`` once the order follows ``after``.
     """
 
@@ -330,11 +330,11 @@ class _Numbered:
                  after: np.ndarray, bounds: np.ndarray | None = None) -> None:
         from navexplain.planning import kernels
 
-        position = np.full(mdp.num_cells, -1, dtype=np.int32)
-        position[order] = np.arange(order.size, dtype=np.int32)
+        self.rank = np.full(mdp.num_cells, -1, dtype=np.int32)
+        self.rank[order] = np.arange(order.size, dtype=np.int32)
         self.order, self.after, self.bounds = order, after, bounds
         self.neighbours = np.empty((order.size, 4), dtype=np.int32)
-        kernels.renumbered_neighbours(mdp.neighbours, order, position, self.neighbours)
+        kernels.renumbered_neighbours(mdp.neighbours, order, self.rank, self.neighbours)
         self.cost = entry_cost[order]
 
     def renumbered(self, mdp: GridMDP, entry_cost: np.ndarray, width: float) -> _Numbered:

@@ -25,6 +25,7 @@ from navexplain.planning.errors import PolicyError
 from navexplain.planning.iteration import (
     ROUND_OFF,
     SlipTables,
+    in_grid_order,
     lagged_then_windowed,
     level_width,
     slip_tables,
@@ -230,7 +231,8 @@ def policy_values(mdp: GridMDP, policy: np.ndarray, entry_cost: np.ndarray,
 class _Numbering(NamedTuple):
     """The proper cells of a policy renumbered in sweep order, as the kernels read them.
 
-    ``order[i]`` is the cell numbered ``i`` (the destination is 0); ``neighbours`` the
+    ``order[i]`` is the cell numbered ``i`` (the destination is 0), ``rank`` the
+    inverse (-1 for the cells left out: not proper); ``neighbours`` the
     renumbered int32 neighbour table (a direction towards a cell outside counts as
     blocked: the policy gives it probability 0); ``moves`` the policy's moves;
     ``lagged`` and ``plain`` their ``kernels.policy_couplings`` codes for the lagged
@@ -239,6 +241,7 @@ class _Numbering(NamedTuple):
     """
 
     order: np.ndarray
+    rank: np.ndarray
     neighbours: np.ndarray
     moves: np.ndarray
     lagged: np.ndarray
@@ -287,16 +290,16 @@ def _new_numbering(mdp: GridMDP, policy: np.ndarray,
         order = np.empty(mdp.num_cells, dtype=np.int64)
         count = kernels.policy_order(mdp.neighbours, acting, mdp.destination, depth, order)
         order = order[:count]
-    position = np.full(mdp.num_cells, -1, dtype=np.int32)
-    position[order] = np.arange(order.size, dtype=np.int32)
+    rank = np.full(mdp.num_cells, -1, dtype=np.int32)
+    rank[order] = np.arange(order.size, dtype=np.int32)
     neighbours = np.empty((order.size, 4), dtype=np.int32)
-    kernels.renumbered_neighbours(mdp.neighbours, order, position, neighbours)
+    kernels.renumbered_neighbours(mdp.neighbours, order, rank, neighbours)
     moves = np.clip(policy[order], 0, 3).astype(np.int8)
     lagged, plain = np.empty(order.size, dtype=np.uint8), np.empty(order.size, dtype=np.uint8)
     for codes, lag in ((lagged, True), (plain, False)):
         kernels.policy_couplings(neighbours, tables.weights, tables.stay_probability, moves,
                                  lag, codes)
-    return _Numbering(order, neighbours, moves, lagged, plain, tables,
+    return _Numbering(order, rank, neighbours, moves, lagged, plain, tables,
                       window_bounds(order.size, level_width(mdp.distances_to_destination())))
 
 
@@ -317,10 +320,10 @@ def _kernel_policy_values(mdp: GridMDP, policy: np.ndarray, entry_costs: np.ndar
 
     numbering = _numbering(mdp, policy, guide)
     tables, neighbours = numbering.tables, numbering.neighbours
-    cost = np.ascontiguousarray(entry_costs[numbering.order])
+    cost = np.take(entry_costs, numbering.order, axis=0)  # np.take: see in_grid_order
     after = cost.copy()  # after = x + cost
     if start is not None:
-        after[1:] += start[numbering.order[1:]]  # x(D) = 0 stays
+        after[1:] += np.take(start, numbering.order[1:], axis=0)  # x(D) = 0 stays
     residuals = np.empty(cost.shape[1])
 
     def scale() -> float:
@@ -349,8 +352,9 @@ def _kernel_policy_values(mdp: GridMDP, policy: np.ndarray, entry_costs: np.ndar
 
     lagged_then_windowed(lagged, windowed, relative_residual, _KERNEL_RESIDUAL_TOLERANCE,
                          after, lambda: ROUND_OFF)
-    values = np.full((mdp.num_cells, cost.shape[1]), np.inf)
-    values[numbering.order] = after - cost
+    swept = np.full((after.shape[0] + 1, after.shape[1]), np.inf)  # inf: left out
+    np.subtract(after, cost, out=swept[:-1])
+    values = in_grid_order(swept, numbering.rank)
     values[mdp.destination] = 0.0
     return values
 
@@ -555,8 +559,8 @@ def _generating_bound(numbering: _Numbering, steps: int,
 
 def _position(numbering: _Numbering, cell: int) -> int | None:
     """The number of ``cell`` in ``numbering``, or None where the policy is not proper."""
-    found = np.flatnonzero(numbering.order == cell)
-    return int(found[0]) if found.size else None
+    number = int(numbering.rank[cell])
+    return None if number < 0 else number
 
 
 def _memo_steps(numbering: _Numbering) -> np.ndarray | None:
