@@ -128,7 +128,8 @@ def in_grid_order(rows: np.ndarray, rank: np.ndarray) -> np.ndarray:
 
 
 def lagged_then_windowed(lagged, windowed, residual, tolerance: float, values: np.ndarray,
-                         round_off=lambda: 0.0, patience: int = 4) -> float:
+                         round_off=lambda: 0.0, patience: int = 4,
+                         lagged_first: bool = True) -> float:
     """Converge with lagged sweeps while they make progress, then with windowed ones.
 
     ``lagged(change_tolerance, max_sweeps)`` runs lagged sweeps (see ``kernels``);
@@ -142,6 +143,9 @@ def lagged_then_windowed(lagged, windowed, residual, tolerance: float, values: n
     random 1000x1000 0.3, 1e-2, 5e-9, 2000x2000 0.3, 0.6, 4e-4, 9e-10 (one bad check:
     windows from there took 15 s, the lagged sweeps 3 s); random safest 30, 40, 40, 30,
     ..., 2, 1e-5, 5e-11 (far from the fixed point windows crawl: this one stays lagged).
+
+    ``lagged_first=False`` skips the lagged sweeps: the windows start at once (for the
+    solver on open floors without entry costs, see ``solver.windows_first``).
 
     ``values``: the array the sweeps update in place; where no lagged check improved on
     the start's residual, the windows start from the start's values (on a 2000x2000
@@ -160,7 +164,7 @@ def lagged_then_windowed(lagged, windowed, residual, tolerance: float, values: n
     reached = start = residual()
     smallest, best, stalled, slow = reached, np.inf, 0, 0
     started = values.copy() if reached > tolerance else values
-    while reached > tolerance:
+    while lagged_first and reached > tolerance:
         lagged(tolerance / 2, LAGGED_SWEEPS_PER_CHECK)
         current = residual()
         slow = 0 if current < reached * LAGGED_NEAR_FALL else slow + 1

@@ -20,7 +20,8 @@ step for ``w = 0``; Dijkstra on the expected one-step costs otherwise), in the o
 those costs, with the cells
 renumbered in that order (forward sweeps): lagged sweeps first, then, renumbered in the
 order of their values, plain sweeps window by window to finish
-(``iteration.lagged_then_windowed``). No transition matrix is built: the neighbour
+(``iteration.lagged_then_windowed``); on open floors without entry costs the windows
+start at once (``windows_first``). No transition matrix is built: the neighbour
 table of ``GridMDP`` is the model.
 
 Stopping rule and error bound: iteration stops when the Bellman residual
@@ -60,8 +61,8 @@ from navexplain.planning.iteration import (
 from navexplain.planning.mdp import Action, GridMDP, Objective, SlipKind
 from navexplain.planning.statistics import RouteStep, format_route, nominal_route, policy_values
 
-__all__ = ["GREEDY_TIE_TOLERANCE", "RESIDUAL_TOLERANCE", "START_ABOVE", "TIE_TOLERANCE", "Plan",
-           "evaluate_policy", "solve"]
+__all__ = ["GREEDY_TIE_TOLERANCE", "OPEN_FLOOR_SHARE", "RESIDUAL_TOLERANCE", "START_ABOVE",
+           "TIE_TOLERANCE", "Plan", "evaluate_policy", "solve", "windows_first"]
 
 #: Relative tolerance under which two move costs count as tied when compared by callers.
 TIE_TOLERANCE = 1e-9
@@ -80,6 +81,11 @@ RESIDUAL_TOLERANCE = 1e-10
 #: the minimum takes the updated one: 63 sweeps; shortest 45 either way, a maze 16, open
 #: floors' windows as many. 1.3 to 2 made no difference there; 1 is the old start.
 START_ABOVE = 1.5
+#: The share of cells with no blocked direction from which a map without entry costs
+#: counts as an open floor for ``windows_first`` (open floors and the band: 99.6 %; 1 %
+#: and 3 % obstacles: 95 % and 88 %, where the windows alone took 93 and 90 sweeps' worth
+#: against 84 and 66 for lagged sweeps then windows; 20 % obstacles: 41 %).
+OPEN_FLOOR_SHARE = 0.9
 _NO_ACTION = -1
 
 
@@ -307,13 +313,35 @@ def _kernel_iteration(mdp: GridMDP, weight: float,
 
     residual = lagged_then_windowed(lagged, windowed, bellman_residual, tolerance,
                                     numbered.after,
-                                    lambda: ROUND_OFF * float(numbered.after.max()))
+                                    lambda: ROUND_OFF * float(numbered.after.max()),
+                                    lagged_first=not windows_first(numbered.neighbours,
+                                                                   entry_cost))
     q_swept = np.full((count + 1, 4), np.inf)  # the last row for the cells left out
     bellman_residual(q_swept[:count])  # the same residual, now with the Q-values
     q_values = in_grid_order(q_swept, numbered.rank)
     q_values[mdp.destination] = 0.0
     values = in_grid_order(np.append(numbered.after - numbered.cost, np.inf), numbered.rank)
     return values, q_values, float(residual)
+
+
+def windows_first(neighbours: np.ndarray, entry_cost: np.ndarray) -> bool:
+    """Whether the windowed sweeps should start at once, without lagged sweeps first.
+
+    Yes on open floors without entry costs: where no cell costs more to enter than
+    another (the shortest objective, or no crowded cell) and at least
+    ``OPEN_FLOOR_SHARE`` of the cells have no blocked direction. There moves tie exactly
+    everywhere, and the lagged sweeps cycle a little off the fixed point before they give
+    way (16-32 sweeps on a 1000x1000 open floor, 0.4 s of a 1.4 s solve), while the
+    windows take their fast path in nearly every cell. Elsewhere the lagged sweeps come
+    first: with crowds to go round, windows from the start crawl (a 700x700 map, 10 %
+    scattered crowds, safest: 650-830 windowed sweeps' worth against 50-55 lagged ones),
+    and between obstacles the lagged sweeps converge alone (20 % obstacles: 45 sweeps).
+    ``neighbours``: the sweep-order table (a blocked direction is the cell itself).
+    """
+    if entry_cost.any():
+        return False
+    cells = np.arange(neighbours.shape[0], dtype=neighbours.dtype)[:, None]
+    return bool((neighbours != cells).all(axis=1).mean() >= OPEN_FLOOR_SHARE)
 
 
 class _Numbered:
@@ -340,12 +368,17 @@ class _Numbered:
     def renumbered(self, mdp: GridMDP, entry_cost: np.ndarray, width: float) -> _Numbered:
         """The same cells numbered by their current values (destination first).
 
-        ``width``: the mean cells per breadth-first level (for the windows).
+        ``width``: the mean cells per breadth-first level (for the windows). Where the
+        values are in order already (the start of windows on an open floor), only the
+        windows are new: the same arrays, not a sort and a copy.
         """
         values = self.after - self.cost
+        bounds = window_bounds(values.size, width)
+        if (values[2:] >= values[1:-1]).all():
+            self.bounds = bounds
+            return self
         ranked = np.concatenate(([0], 1 + np.argsort(values[1:], kind="stable")))
-        return _Numbered(mdp, self.order[ranked], entry_cost, self.after[ranked],
-                         window_bounds(ranked.size, width))
+        return _Numbered(mdp, self.order[ranked], entry_cost, self.after[ranked], bounds)
 
 
 def _q_values(mdp: GridMDP, values: np.ndarray, weight: float,

@@ -193,3 +193,33 @@ def test_starting_above_the_optimum_takes_fewer_sweeps_on_crowded_maps(monkeypat
             finite = np.isfinite(reference.values)
             assert plan.values[finite] == pytest.approx(reference.values[finite], rel=1e-9)
     assert counts[chosen] <= 0.75 * counts[1.0], counts
+
+
+@pytest.mark.parametrize(("kind", "objective", "windows_at_once"), [
+    ("open", Objective.SHORTEST, True),
+    ("band", Objective.SHORTEST, True),  # the crowds cost nothing to the shortest objective
+    ("band", Objective.SAFEST, False),
+    ("random", Objective.SHORTEST, False),
+])
+def test_windows_start_at_once_only_on_open_floors_without_entry_costs(monkeypatch, kind,
+                                                                      objective,
+                                                                      windows_at_once):
+    calls = []
+
+    def spied(name):
+        kernel = getattr(kernels, name)
+
+        def spy(*arguments):
+            calls.append(name)
+            return kernel(*arguments)
+        return spy
+
+    for name in ("equal_split_sweeps", "windowed_sweeps"):
+        monkeypatch.setattr(kernels, name, spied(name))
+    mdp = GridMDP(make_map(kind, 120))
+    plan = solve(mdp, objective, kernel=True)
+    assert (calls[:1] == ["windowed_sweeps"]) == windows_at_once, calls
+    assert ("equal_split_sweeps" not in calls) == windows_at_once
+    reference = solve(mdp, objective, kernel=False)
+    finite = np.isfinite(reference.values)
+    assert plan.values[finite] == pytest.approx(reference.values[finite], rel=1e-9)
