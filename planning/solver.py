@@ -257,9 +257,10 @@ def _kernel_iteration(mdp: GridMDP, weight: float,
     """Compiled Gauss-Seidel value iteration, certified by the Bellman residual.
 
     Sweep order: breadth-first distances divided by the expected progress per step
-    ``p_intended - p_back`` for ``w = 0``; otherwise the costs of the relaxed problem of
-    ``kernels.dijkstra_order`` (expected one-step costs, no slips astray), which is the
-    same for ``w = 0`` but needs a heap. Starting values: those costs times
+    ``p_intended - p_back`` where no cell costs anything to enter (``w = 0`` or no
+    crowds); otherwise the costs of the relaxed problem of
+    ``kernels.dijkstra_order`` (expected one-step costs, no slips astray), which are
+    the same there but need a heap. Starting values: those costs times
     ``START_ABOVE`` (see there).
     """
     from navexplain.planning import kernels
@@ -272,7 +273,7 @@ def _kernel_iteration(mdp: GridMDP, weight: float,
     order = np.empty(mdp.num_cells, dtype=np.int64)
     distances = np.empty(mdp.num_cells, dtype=np.int64)
     count = kernels.bfs_order(mdp.neighbours, mdp.free, mdp.destination, distances, order)
-    if weight == 0:
+    if not entry_cost.any():  # w = 0 or no crowds: Dijkstra's costs are these
         values = np.where(distances >= 0, distances / progress, np.inf)
     else:
         values = np.empty(mdp.num_cells)
