@@ -67,11 +67,17 @@ _NEGLIGIBLE_MASS = 1e-24
 #: about ``e^-100``, and ``E_s[z^T]`` stays below overflow (``e^690``) from every cell
 #: whose expected steps are below 2.3 times ``steps`` (beyond, it counts as infinite).
 _MAX_LOG_GROWTH, _TAIL_EXPONENT = 0.05, 300.0
-#: ``E[z^T]`` is solved by rounds of windowed sweeps (``_GENERATING_PASSES`` passes a
-#: window), at most ``_GENERATING_ROUNDS``, until its bound at the origin is below the
-#: tolerance: the band's safest route at 1000x1000 took 11-16 rounds (1.6-1.9 s), where
-#: the wavefront it spares took 5-7 s. Two passes a window needed over 40 rounds.
+#: ``E[z^T]`` is solved by rounds of sweeps, at most ``_GENERATING_ROUNDS``, until its
+#: bound at the origin is below the tolerance; a windowed round makes
+#: ``_GENERATING_PASSES`` passes a window: the band's safest route at 1000x1000 took
+#: 11-16 rounds (1.2-1.9 s), where the wavefront it spares took 5-7 s. Two passes a
+#: window needed over 40 rounds.
 _GENERATING_PASSES, _GENERATING_ROUNDS = 6, 24
+#: The rounds start with this many lagged sweeps each (``kernels.policy_sweeps``) while
+#: they cut the residual, and go on with windowed ones once a round does not: random
+#: safest 1000x1000, 3 lagged rounds (0.4 s) where 11 windowed ones took 0.76 s; on the
+#: band's safest route the second lagged round fails and the windows take over.
+_GENERATING_LAGGED_SWEEPS = 12
 #: Scales ``a`` tried for the supersolution ``exp(a E[steps])`` (each capped so that
 #: ``a E[steps]`` at the origin stays below ``_TAIL_EXPONENT``).
 _SUPERSOLUTION_SCALES = (0.05, 0.1, 0.2, 0.4)
@@ -425,7 +431,7 @@ def arrival(mdp: GridMDP, policy: np.ndarray, steps: int, cell: int | None = Non
     by Markov's inequality, ``P_s(T > r) <= E_s[z^T] / z^r`` for any ``z > 1``.
     ``E_s[z^T]`` is bounded by ``exp(a E_s[steps])`` when that is a supersolution
     (``kernels.supersolution_growth``; the expected steps of the last
-    ``route_statistics`` of this policy and guide), else by windowed sweeps of its linear
+    ``route_statistics`` of this policy and guide), else by sweeps of its linear
     system, certified whatever their residual (``_generating_bound``).
     On long routes the bound at the start is already tiny (``T`` concentrates near
     ``E[T]``, far below twice the nominal steps), and nothing is pushed at all. The
@@ -512,11 +518,11 @@ def _generating_bound(numbering: _Numbering, steps: int,
 
     Such an ``h`` bounds the tail as ``E[z^T]`` would: ``z'^t h(X_t)`` is a
     supermartingale until the arrival, so ``P_s(T > r) <= h(s) z'^-r``. It comes from
-    rounds of windowed sweeps of ``h = z P h`` (``kernels.windowed_policy_sweeps`` with
-    the weights scaled by ``z`` and no costs), started from ``exp(theta E[steps]) >= 1``
-    (every sweep keeps ``h >= 1``: the rows of ``P`` sum to 1); whatever residual
-    ``r = max (z P h - h) / h`` is left, ``z' = z / (1 + r)`` makes ``h`` exact for the
-    claim, so the bound needs no
+    rounds of sweeps of ``h = z P h`` (the policy kernels with the weights scaled by
+    ``z`` and no costs: lagged while they cut the residual, then windowed), started
+    from ``exp(theta E[steps]) >= 1``; each round's ``h`` is raised to at least 1 (a
+    lagged sweep can leave less) and whatever residual ``r = max (z P h - h) / h`` it
+    has, ``z' = z / (1 + r)`` makes it exact for the claim, so the bound needs no
     convergence, only ``z' > 1``. The rounds stop once the bound at the origin is below
     ``ARRIVAL_TOLERANCE / 2``. (The lagged-ratio sweeps used before diverged on the
     band's safest route: values of 1e142 and a residual of 1e10 after 2000 sweeps.)
@@ -538,23 +544,29 @@ def _generating_bound(numbering: _Numbering, steps: int,
     here = _position(numbering, origin)
     if here is None:
         return None, 0.0
-    valid = np.nan
+    valid, lagged, last = np.nan, True, np.inf
+    weights, stay = tables.weights * growth, tables.stay_probability * growth
     with np.errstate(over="ignore", invalid="ignore"):
         for _ in range(_GENERATING_ROUNDS):
-            kernels.windowed_policy_sweeps(numbering.neighbours, tables.weights * growth,
-                                           tables.stay_probability * growth, no_cost,
-                                           values, numbering.plain, numbering.bounds, 0.0,
-                                           _GENERATING_PASSES)
+            if lagged:
+                kernels.policy_sweeps(numbering.neighbours, weights, stay, no_cost, values,
+                                      numbering.lagged, 0.0, _GENERATING_LAGGED_SWEEPS)
+            else:
+                kernels.windowed_policy_sweeps(numbering.neighbours, weights, stay, no_cost,
+                                               values, numbering.plain, numbering.bounds,
+                                               0.0, _GENERATING_PASSES)
+            certified = np.maximum(values[:, 0], 1.0)  # h >= 1, whatever the sweeps left
             residual = kernels.generating_residual(numbering.neighbours, tables.weights,
                                                    tables.stay_probability, numbering.moves,
-                                                   growth, values[:, 0])
+                                                   growth, certified)
+            lagged, last = lagged and residual < last, residual
             valid = log_growth - np.log1p(residual)
-            if valid > 0 and (np.log(values[here, 0]) - valid * steps
+            if valid > 0 and (np.log(certified[here]) - valid * steps
                               <= np.log(ARRIVAL_TOLERANCE / 2)):
                 break
     if not valid > 0:  # NaN (overflow) included
         return None, 0.0
-    return values[:, 0], float(valid)
+    return certified, float(valid)
 
 
 def _position(numbering: _Numbering, cell: int) -> int | None:

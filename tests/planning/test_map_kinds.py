@@ -133,17 +133,22 @@ def test_the_expected_steps_bound_the_tail_after_the_statistics(kind):
     assert 0.0 < fast.error_bound <= ARRIVAL_TOLERANCE
 
 
-@pytest.mark.parametrize("rounds", [None, 1], ids=["converged", "one-round"])
+@pytest.mark.parametrize(("rounds", "lagged_sweeps"), [(None, None), (1, 2), (3, 0)],
+                         ids=["converged", "one-lagged-round", "windowed-round"])
 @pytest.mark.parametrize("kind", ["random", "band"])
-def test_the_solved_tail_bound_is_a_supersolution(plans, kind, rounds, monkeypatch):
+def test_the_solved_tail_bound_is_a_supersolution(plans, kind, rounds, lagged_sweeps,
+                                                  monkeypatch):
     # The safest routes of these maps have dead ends beside crowds, so exp(a E[steps])
-    # is no supersolution and E[z^T] is solved by windowed sweeps: whatever their
+    # is no supersolution and E[z^T] is solved by rounds of sweeps: whatever their
     # residual, h >= 1, h(D) = 1 and z' P h <= h must hold in every cell, checked here
     # with NumPy's own backup, and the arrival must match the full propagation. At this
-    # size the windows converge to round-off; stopped after one round of three passes,
-    # they leave a residual (z lowered by 0.017-0.021) that only the lowered z' covers.
+    # size the rounds converge to round-off; stopped after one round of two lagged
+    # sweeps, or after two empty lagged rounds (no change: the windows take over) and
+    # one windowed round of three passes, they leave a residual that only the lowered
+    # z' covers.
     if rounds is not None:
         monkeypatch.setattr(statistics, "_GENERATING_ROUNDS", rounds)
+        monkeypatch.setattr(statistics, "_GENERATING_LAGGED_SWEEPS", lagged_sweeps)
         monkeypatch.setattr(statistics, "_GENERATING_PASSES", 3)
     compiled, _ = plans[kind, Objective.SAFEST]
     mdp = compiled.mdp
