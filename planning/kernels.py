@@ -368,13 +368,14 @@ def equal_split_sweeps(neighbours, weights, success_probability, side_probabilit
 
 
 @numba.njit(**_JIT)
-def bellman_residual(neighbours, weights, stay_probability, entry_cost, after,
+def bellman_residual(neighbours, weights, stay_probability, entry_cost, after, order,
                      q_values):  # pragma: no cover - compiled
     """``max |min_a Q(s, a) - V(s)|`` over cells ``1 .. n-1``, from ``after = V + c``.
 
-    Numbered in sweep order (the destination 0). Fills ``q_values[s, a]`` unless it has
-    no rows (the checks between sweeps need the residual alone: storing four Q-values a
-    cell doubled their cost).
+    Numbered in sweep order (the destination 0). Fills ``q_values[order[s], a]`` (grid
+    order: no renumbered copy of a table of ``4 n`` floats) unless it has no rows (the
+    checks between sweeps need the residual alone: storing four Q-values a cell doubled
+    their cost).
     """
     store = q_values.shape[0] > 0
     residual = 0.0
@@ -386,7 +387,7 @@ def bellman_residual(neighbours, weights, stay_probability, entry_cost, after,
             for direction in range(4):
                 q += weights[move, direction] * after[neighbours[cell, direction]]
             if store:
-                q_values[cell, move] = q
+                q_values[order[cell], move] = q
             best = min(best, q)
         residual = max(residual, abs(best - (here - entry_cost[cell])))
     return residual

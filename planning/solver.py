@@ -310,16 +310,15 @@ def _kernel_iteration(mdp: GridMDP, weight: float,
     def bellman_residual(q_values: np.ndarray = no_q_values) -> float:
         n = numbered
         return kernels.bellman_residual(n.neighbours, tables.weights, tables.stay_probability,
-                                        n.cost, n.after, q_values)
+                                        n.cost, n.after, n.order, q_values)
 
     residual = lagged_then_windowed(lagged, windowed, bellman_residual, tolerance,
                                     numbered.after,
                                     lambda: ROUND_OFF * float(numbered.after.max()),
                                     lagged_first=not windows_first(numbered.neighbours,
                                                                    entry_cost))
-    q_swept = np.full((count + 1, 4), np.inf)  # the last row for the cells left out
-    bellman_residual(q_swept[:count])  # the same residual, now with the Q-values
-    q_values = in_grid_order(q_swept, numbered.rank)
+    q_values = np.full((mdp.num_cells, 4), np.inf)
+    bellman_residual(q_values)  # the same residual, now with the Q-values (grid order)
     q_values[mdp.destination] = 0.0
     values = in_grid_order(np.append(numbered.after - numbered.cost, np.inf), numbered.rank)
     return values, q_values, float(residual)

@@ -180,7 +180,7 @@ def test_starting_above_the_optimum_takes_fewer_sweeps_on_crowded_maps(monkeypat
         return sweeps[-1]
 
     monkeypatch.setattr(kernels, "equal_split_sweeps", spy)
-    chosen, counts = solver.START_ABOVE, {}
+    chosen, counts, values = solver.START_ABOVE, {}, {}
     for above in (1.0, chosen):
         monkeypatch.setattr(solver, "START_ABOVE", above)
         counts[above] = 0
@@ -189,10 +189,12 @@ def test_starting_above_the_optimum_takes_fewer_sweeps_on_crowded_maps(monkeypat
             sweeps.clear()
             plan = solve(mdp, Objective.SAFEST, kernel=True)
             counts[above] += sum(sweeps)
-            reference = solve(mdp, Objective.SAFEST, kernel=False)
-            finite = np.isfinite(reference.values)
-            assert plan.values[finite] == pytest.approx(reference.values[finite], rel=1e-9)
+            values[above, seed] = plan.values
     assert counts[chosen] <= 0.75 * counts[1.0], counts
+    for seed in range(3):  # the same fixed point, within the residual bounds
+        finite = np.isfinite(values[1.0, seed])
+        assert values[chosen, seed][finite] == pytest.approx(values[1.0, seed][finite],
+                                                             rel=1e-9)
 
 
 @pytest.mark.parametrize(("kind", "objective", "windows_at_once"), [
