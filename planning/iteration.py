@@ -136,8 +136,12 @@ def lagged_then_windowed(lagged, windowed, residual, tolerance: float, values: n
     ``windowed(change_tolerance, max_passes)`` one pass of windowed sweeps over the whole
     order. Lagged sweeps run ``LAGGED_SWEEPS_PER_CHECK`` at a time and give way to the
     windows once they stall (``LAGGED_PATIENCE`` checks without a new minimum) or, once
-    the residual has been below ``WINDOWED_BELOW``, as soon as two checks in a row do
-    not cut it by ``LAGGED_NEAR_FALL``: close to the fixed point windows gain more.
+    a check has been below ``WINDOWED_BELOW``, as soon as two checks in a row there do
+    not cut it by ``LAGGED_NEAR_FALL``: close to the fixed point windows gain more. The
+    start's residual does not count as close: the solver starts above the optimum, from
+    smooth values 50 % off whose residual is below 1 (random 3000x3000: 0.9, then 10, 5,
+    2, 0.5, 1e-2, ...; counted as close, it handed over to the windows after 10 and 5,
+    and they took 27 s where the lagged sweeps need 5).
     Traces (residual per check of 16): open floor 1000x1000 0.1 (start), 2, 2, 0.3,
     0.8, then 0.1 for ever (exact ties), 2000x2000 0.1, 10, 3, 2; maze 0.1, 3e-11;
     random 1000x1000 0.3, 1e-2, 5e-9, 2000x2000 0.3, 0.6, 4e-4, 9e-10 (one bad check:
@@ -162,17 +166,18 @@ def lagged_then_windowed(lagged, windowed, residual, tolerance: float, values: n
     ``tolerance`` only then, and callers state it in their error bounds.
     """
     reached = start = residual()
-    smallest, best, stalled, slow = reached, np.inf, 0, 0
-    started = values.copy() if reached > tolerance else values
+    smallest, stalled, slow = np.inf, 0, 0  # smallest: of the checks, not the start
+    started = values.copy() if lagged_first and reached > tolerance else values
     while lagged_first and reached > tolerance:
         lagged(tolerance / 2, LAGGED_SWEEPS_PER_CHECK)
         current = residual()
-        slow = 0 if current < reached * LAGGED_NEAR_FALL else slow + 1
+        near = min(smallest, current) <= WINDOWED_BELOW
+        slow = slow + 1 if near and current >= reached * LAGGED_NEAR_FALL else 0
+        stalled = 0 if current < smallest else stalled + 1
         reached, smallest = current, min(smallest, current)
-        best, stalled = (current, 0) if current < best else (best, stalled + 1)
-        if stalled >= LAGGED_PATIENCE or (smallest <= WINDOWED_BELOW and slow >= 2):
+        if stalled >= LAGGED_PATIENCE or slow >= 2:
             break
-    if smallest == start < reached:  # no check improved on the start: start again from it
+    if start < smallest:  # no check improved on the start: start again from it
         values[...] = started
         reached = start
     del started

@@ -67,17 +67,35 @@ def test_lagged_sweeps_that_converge_finish_alone():
 
 
 def test_close_to_the_fixed_point_lagged_sweeps_must_fall_tenfold_a_check():
-    # The 2000x2000 open floor's trace: 0.1 at the start, then 10 and 3 (it never falls
-    # below 0.1 again): after two checks that do not fall tenfold the windows take
-    # over, from the start's values (its residual was the smallest).
-    script = Script(0.1, 10.0, 3.0, 1e-3, 1e-6, 1e-9, 1e-11)
+    # Once a check is below WINDOWED_BELOW, two checks in a row there that do not cut
+    # the residual tenfold hand over to the windows, on from the last check.
+    script = Script(5.0, 0.8, 0.3, 1e-3, 1e-6, 1e-9, 1e-11)
     assert script.run() == 1e-11
     assert script.calls == ["lagged"] * 2 + ["windowed"] * 4
-    assert script.values[0] == 400
+    assert script.values[0] == 402
     # One bad check is forgiven (the 2000x2000 random map: 0.3, 0.6, 4e-4, 9e-10, ...).
     script = Script(0.3, 0.6, 4e-4, 9e-10, 2e-11)
     assert script.run() == 2e-11
     assert script.calls == ["lagged"] * 4
+
+
+def test_a_start_below_one_does_not_count_as_close_to_the_fixed_point():
+    # The solver starts above the optimum from smooth values: a random 3000x3000 map
+    # went 0.9, 10, 5, 2, 0.5, 1e-2, ...; the windows, had they taken over after 10 and
+    # 5, would have crawled between the obstacles.
+    trace = [0.9, 10.0, 5.0, 2.0, 0.5, 1e-2, 1e-5, 1e-8, 1e-11]
+    script = Script(*trace)
+    assert script.run() == 1e-11
+    assert script.calls == ["lagged"] * (len(trace) - 1)
+
+
+def test_where_no_check_improves_on_the_start_the_windows_start_from_it():
+    # 0.1 at the start, then 10 and 3 and never below 3 again.
+    trace = [0.1, 10.0, 3.0] + [5.0] * LAGGED_PATIENCE + [1e-3, 1e-11]
+    script = Script(*trace)
+    assert script.run() == 1e-11
+    assert script.calls == ["lagged"] * (2 + LAGGED_PATIENCE) + ["windowed"] * 2
+    assert script.values[0] == 200
 
 
 def test_far_from_the_fixed_point_lagged_sweeps_go_on_while_they_reach_new_minima():
