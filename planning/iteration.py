@@ -141,7 +141,7 @@ def lagged_then_windowed(lagged, windowed, residual, tolerance: float, values: n
     start's residual does not count as close: the solver starts above the optimum, from
     smooth values 50 % off whose residual is below 1 (random 3000x3000: 0.9, then 10, 5,
     2, 0.5, 1e-2, ...; counted as close, it handed over to the windows after 10 and 5,
-    and they took 27 s where the lagged sweeps need 5).
+    and they took 27 s where the lagged sweeps take 7).
     Traces (residual per check of 16): open floor 1000x1000 0.1 (start), 2, 2, 0.3,
     0.8, then 0.1 for ever (exact ties), 2000x2000 0.1, 10, 3, 2; maze 0.1, 3e-11;
     random 1000x1000 0.3, 1e-2, 5e-9, 2000x2000 0.3, 0.6, 4e-4, 9e-10 (one bad check:
