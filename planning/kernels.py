@@ -19,8 +19,8 @@ each cell's self-loop exactly: with ``p_self`` the probability of ending in ``s`
 ``V(s) = (unit + p_self * c(s) + sum_{n_m != s} weights[a, m] U(n_m)) / (1 - p_self)``
 has the same fixed point and the same minimising moves as ``V(s) = min_a Q(s, a)``.
 
-Neighbour tables may be int64 (the grid's) or int32 (renumbered in sweep order by the
-callers: half the memory traffic of a sweep); Numba compiles and caches each.
+Neighbour tables are int32, the grid's and those the callers renumber in sweep order (half
+the memory traffic of a sweep and half the memory of int64).
 
 Why one module of some 700 lines: these are all the code that Numba compiles, and they
 share small inlined helpers; keeping them together keeps Numba out of every other
@@ -107,7 +107,7 @@ def dijkstra_order(neighbours, free, source, weights, stay_probability, step_cos
     costs[:] = np.inf
     costs[source] = 0.0
     done = np.zeros(costs.shape[0], dtype=np.bool_)
-    heap = [(0.0, source)]
+    heap = [(0.0, np.int64(source))]
     count = 0
     while heap:
         cost, cell = heapq.heappop(heap)
@@ -128,7 +128,7 @@ def dijkstra_order(neighbours, free, source, weights, stay_probability, step_cos
             through = cost + expected / progress
             if through < costs[other]:
                 costs[other] = through
-                heapq.heappush(heap, (through, other))
+                heapq.heappush(heap, (through, np.int64(other)))
     return count
 
 

@@ -193,8 +193,9 @@ class GridMDP:
     Attributes:
         grid_map: the map.
         transition_model: the slip model.
-        neighbours: ``(num_cells, 4)`` int64 array; ``neighbours[c, a]`` is the cell that
-            move ``MOVES[a]`` reaches from ``c``, or ``c`` itself when blocked.
+        neighbours: ``(num_cells, 4)`` int32 array (half the memory of int64: 64 MB at
+            2000x2000); ``neighbours[c, a]`` is the cell that move ``MOVES[a]`` reaches
+            from ``c``, or ``c`` itself when blocked.
         free: boolean ``(num_cells,)`` array, True on free cells (the states).
         crowded: float ``(num_cells,)`` array, 1.0 on crowded cells (R2 of entering it).
     """
@@ -322,8 +323,8 @@ class GridMDP:
 def _neighbour_table(free_mask: np.ndarray) -> np.ndarray:
     """``(num_cells, 4)`` cell reached by each move in ``MOVES`` order; self when blocked."""
     rows, cols = free_mask.shape
-    ids = np.arange(rows * cols).reshape(rows, cols)
-    table = np.empty((rows, cols, 4), dtype=np.int64)
+    ids = np.arange(rows * cols, dtype=np.int32).reshape(rows, cols)
+    table = np.empty((rows, cols, 4), dtype=np.int32)
     for index, action in enumerate(MOVES):
         d_row, d_col = action.delta
         target = ids.copy()

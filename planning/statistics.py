@@ -202,7 +202,7 @@ def policy_values(mdp: GridMDP, policy: np.ndarray, entry_cost: np.ndarray,
     """
     entry_cost = np.asarray(entry_cost, dtype=np.float64)
     if use_kernel(mdp, kernel):
-        return _kernel_policy_values(mdp, policy, entry_cost[:, None], guide)[:, 0]
+        return _kernel_policy_values(mdp, policy, [entry_cost], guide)[:, 0]
     targets = _policy_targets(mdp, policy)
     proper = _proper_cells(mdp, policy, targets)
     inside = proper.copy()
@@ -309,12 +309,15 @@ def _new_numbering(mdp: GridMDP, policy: np.ndarray,
                       window_bounds(order.size, level_width(mdp.distances_to_destination())))
 
 
-def _kernel_policy_values(mdp: GridMDP, policy: np.ndarray, entry_costs: np.ndarray,
+def _kernel_policy_values(mdp: GridMDP, policy: np.ndarray, entry_costs: Sequence[np.ndarray],
                           guide: np.ndarray | None,
-                          start: np.ndarray | None = None) -> np.ndarray:
-    """``policy_values`` for the columns of ``entry_costs`` at once (compiled sweeps).
+                          start: Sequence[np.ndarray | None] = ()) -> np.ndarray:
+    """``policy_values`` for ``k`` per-cell entry costs at once (compiled sweeps).
 
-    ``start``: ``(num_cells, k)`` values to start from (default 0).
+    ``entry_costs``: ``k`` arrays of ``num_cells``; ``start``: values to start from, one
+    array of ``num_cells`` or None (0) per cost (default: all 0). Columns, not a grid-order
+    ``(num_cells, k)`` table: each is gathered straight into the sweep order (at
+    2000x2000 the tables and their copies were the peak of ``plan``'s memory).
 
     Gauss-Seidel sweeps until the relative residual ``max |T_pi x - x| / max(1, max x)``
     (maximum over all columns, relative to the largest value of any) is below
@@ -326,10 +329,13 @@ def _kernel_policy_values(mdp: GridMDP, policy: np.ndarray, entry_costs: np.ndar
 
     numbering = _numbering(mdp, policy, guide)
     tables, neighbours = numbering.tables, numbering.neighbours
-    cost = np.take(entry_costs, numbering.order, axis=0)  # np.take: see in_grid_order
+    cost = np.empty((numbering.order.size, len(entry_costs)))
+    for column, entry_cost in enumerate(entry_costs):
+        cost[:, column] = entry_cost[numbering.order]
     after = cost.copy()  # after = x + cost
-    if start is not None:
-        after[1:] += np.take(start, numbering.order[1:], axis=0)  # x(D) = 0 stays
+    for column, values in enumerate(start):
+        if values is not None:
+            after[1:, column] += values[numbering.order[1:]]  # x(D) = 0 stays
     residuals = np.empty(cost.shape[1])
 
     def scale() -> float:
@@ -381,12 +387,11 @@ def route_statistics(mdp: GridMDP, policy: np.ndarray, cell: int | None = None,
     cell = mdp.start if cell is None else int(cell)
     if use_kernel(mdp, kernel):
         weight = 0.0 if crowd_weight is None or guide is None else float(crowd_weight)
-        costs = np.stack([1.0 + weight * mdp.crowded, mdp.crowded], axis=1)
-        start = None
+        start = ()
         if guide is not None and crowd_weight is not None:
-            start = np.stack([np.where(np.isfinite(guide), guide, 0.0),
-                              np.zeros(mdp.num_cells)], axis=1)
-        both = _kernel_policy_values(mdp, policy, costs, guide, start)
+            start = (np.where(np.isfinite(guide), guide, 0.0), None)
+        both = _kernel_policy_values(mdp, policy, [1.0 + weight * mdp.crowded, mdp.crowded],
+                                     guide, start)
         total, crowded = both[:, 0], both[:, 1]
         proper = np.isfinite(total)
         steps = total.copy()  # inf where the policy is not proper
