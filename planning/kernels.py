@@ -532,17 +532,16 @@ def policy_couplings(neighbours, weights, stay_probability, policy, lagged,
     for cell in range(1, policy.shape[0]):
         move = policy[cell]
         blocked, later = 0, 0
-        coupling = stay_probability
+        coupling = stay_probability  # with every blocked and later direction
         for direction in range(4):
             target = neighbours[cell, direction]
             if target == cell:
                 blocked |= 1 << direction
             elif target > cell:
                 later |= 1 << direction
-                coupling += weights[move, direction]
-        for direction in range(4):
-            if blocked & (1 << direction):
-                coupling += weights[move, direction]
+            else:
+                continue
+            coupling += weights[move, direction]
         mask = blocked | later if lagged and coupling <= _MAX_LAGGED_COUPLING else blocked
         codes[cell] = 16 * move + mask
 

@@ -16,13 +16,12 @@ solved exactly. Small maps use vectorised Jacobi sweeps in NumPy from the breadt
 distances; large maps (``KERNEL_MIN_CELLS``) use Gauss-Seidel sweeps in a compiled kernel
 (``navexplain.planning.kernels``) from above, ``START_ABOVE`` times the costs of a
 relaxed deterministic problem (breadth-first distances over the expected progress per
-step for ``w = 0``; Dijkstra on the expected one-step costs otherwise), in the order of
-those costs, with the cells
-renumbered in that order (forward sweeps): lagged sweeps first, then, renumbered in the
-order of their values, plain sweeps window by window to finish
-(``iteration.lagged_then_windowed``); on open floors without entry costs the windows
-start at once (``windows_first``). No transition matrix is built: the neighbour
-table of ``GridMDP`` is the model.
+step where no cell costs anything to enter; Dijkstra on the expected one-step costs
+otherwise), in the order of those costs, with the cells renumbered in that order
+(forward sweeps): lagged sweeps first, then, renumbered in the order of their values,
+plain sweeps window by window to finish (``iteration.lagged_then_windowed``); on open
+floors without entry costs the windows start at once (``windows_first``). No transition
+matrix is built: the neighbour table of ``GridMDP`` is the model.
 
 Stopping rule and error bound: iteration stops when the Bellman residual
 ``eps = max_s |(BV)(s) - V(s)|`` is at most ``tolerance`` (not when values stop
