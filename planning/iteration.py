@@ -28,6 +28,7 @@ __all__ = [
     "in_grid_order",
     "lagged_then_windowed",
     "level_width",
+    "reaches_beyond_windows",
     "slip_tables",
     "use_kernel",
     "window_bounds",
@@ -108,6 +109,21 @@ def window_bounds(count: int, level_width: float, levels: float = WINDOW_LEVELS)
     """
     half = max(1, round(levels * level_width / 2))
     return np.append(np.arange(1, count, half), [count, count]).astype(np.int64)
+
+
+def reaches_beyond_windows(neighbours: np.ndarray, bounds: np.ndarray) -> bool:
+    """Whether some cell has a neighbour numbered more than a window's length after it.
+
+    ``neighbours``: the table in sweep order; ``bounds`` from ``window_bounds``. Where
+    the values jump between neighbours (the safest objective in and around crowds: a
+    step out of a crowd costs 101) a neighbour can lie windows beyond its cell, and the
+    windowed sweeps lag such neighbours (``lag_beyond`` of ``kernels.windowed_sweeps``);
+    with unit costs neighbours differ by a level or two and none does (measured on the
+    benchmark's maps, shortest objective: none; safest: 0 to 4 % of the cells).
+    """
+    length = int(bounds[min(2, bounds.size - 1)] - bounds[0])
+    ahead = neighbours.max(axis=1) - np.arange(neighbours.shape[0], dtype=neighbours.dtype)
+    return bool((ahead > length).any())
 
 
 def level_width(distances: np.ndarray) -> float:

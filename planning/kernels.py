@@ -267,8 +267,31 @@ def optimal_sweeps(neighbours, weights, stay_probability, entry_cost, after, tol
 
 
 @numba.njit(**_JIT)
+def _window_terms(neighbours, after, cell, beyond, started):  # pragma: no cover - compiled
+    """``_lagged_terms`` for ``windowed_sweeps``: which neighbours enter lagged there.
+
+    Coupled: the blocked directions, and the neighbours numbered ``beyond`` or later
+    whose ``U`` is larger than ``started`` (the cell's ``U`` before the pass): they
+    enter as ``U(s) + (U(n) - started)``. Kept apart from the update that uses it and
+    its fallback: as one function with them, Numba left it a call, and such a cell
+    cost 60 ns more.
+    """
+    t0, t1, t2, t3 = (neighbours[cell, 0], neighbours[cell, 1], neighbours[cell, 2],
+                      neighbours[cell, 3])
+    u0, u1, u2, u3 = after[t0], after[t1], after[t2], after[t3]
+    c0 = 1.0 if t0 == cell or (t0 >= beyond and u0 > started) else 0.0
+    c1 = 1.0 if t1 == cell or (t1 >= beyond and u1 > started) else 0.0
+    c2 = 1.0 if t2 == cell or (t2 >= beyond and u2 > started) else 0.0
+    c3 = 1.0 if t3 == cell or (t3 >= beyond and u3 > started) else 0.0
+    return (u0 - c0 * (u0 if t0 == cell else started), u1 - c1 * (u1 if t1 == cell else started),
+            u2 - c2 * (u2 if t2 == cell else started), u3 - c3 * (u3 if t3 == cell else started),
+            c0, c1, c2, c3)
+
+
+@numba.njit(**_JIT)
 def windowed_sweeps(neighbours, weights, stay_probability, side_probability, entry_cost,
-                    after, bounds, tolerance, max_passes):  # pragma: no cover - compiled
+                    after, bounds, tolerance, max_passes,
+                    lag_beyond):  # pragma: no cover - compiled
     """Plain Gauss-Seidel on ``after = V + c`` in overlapping windows of the sweep order.
 
     Window ``k`` is the cells ``bounds[k] .. bounds[k + 2] - 1`` (numbered in sweep
@@ -289,22 +312,48 @@ def windowed_sweeps(neighbours, weights, stay_probability, side_probability, ent
     move, so one division serves all four; with ``side_probability`` >= 0 (left, right
     and back slips equally likely) the best move is simply the neighbour with the
     smallest ``U``, ``Q = 1 + p_stay U(s) + p_side sum_m U(n_m) + (p_int - p_side)
-    U(n_a)``; -1 for any other split. Blocked cells take ``_plain_update``. (5.7 and 10
-    ns a cell against 36 ns for ``_plain_update`` everywhere: a 1000x1000 open floor.)
+    U(n_a)``; -1 for any other split. Blocked cells solve their self-coupling
+    (``_window_terms``). (5.7 and 10 ns a cell against 36 ns for ``_plain_update``
+    everywhere: a 1000x1000 open floor.)
+
+    ``lag_beyond``: neighbours beyond the window with a larger ``U`` enter lagged, as
+    ``U(s) + (U(n) - U(s))`` with the difference from before this pass (both values
+    from then, as in ``optimal_sweeps``), for orders where values jump between
+    neighbours (``iteration.reaches_beyond_windows``). On the safest objective a step
+    into a crowd costs 101, so a crowded cell's neighbour one row deeper is a hundred
+    levels of values on, windows away, and its stale value fed a wrong level back into
+    the whole crowd each pass: on the band map at 1000x1000 the residual fell 3x a pass
+    (330 sweeps' worth from the start), lagged 15-20x (141; 7 ns an update against
+    5.5). Where neighbours lie a level or two apart lagging gains nothing, and the
+    slower update at each window's end cost 20 % more per update (open floor).
     Returns the number of cell updates.
     """
     gain = weights[0, 0] - side_probability  # p_int - p_side (north intended, north taken)
     updates = 0
+    started = np.empty(after.shape[0] if lag_beyond else 0)
+    if lag_beyond:
+        started[:] = after
     for window in range(bounds.shape[0] - 2):
         first, last = bounds[window], bounds[window + 2]
+        beyond = last if lag_beyond else after.shape[0]  # lagged from here on
         for _ in range(max_passes):
             change = 0.0
             for cell in range(first, last):
                 t0, t1, t2, t3 = (neighbours[cell, 0], neighbours[cell, 1],
                                   neighbours[cell, 2], neighbours[cell, 3])
-                if t0 == cell or t1 == cell or t2 == cell or t3 == cell:
-                    best = _plain_update(neighbours, weights, stay_probability, entry_cost,
-                                         after, cell)
+                if (t0 == cell or t1 == cell or t2 == cell or t3 == cell
+                        or max(max(t0, t1), max(t2, t3)) >= beyond):
+                    terms = _window_terms(neighbours, after, cell, beyond,
+                                          started[cell] if lag_beyond else 0.0)
+                    if side_probability >= 0.0:
+                        best = _equal_split_value(weights[0, 0], side_probability,
+                                                  stay_probability, entry_cost[cell], terms)
+                    else:
+                        best = _lagged_value(weights, stay_probability, entry_cost[cell],
+                                             terms)
+                    if best == np.inf:  # every move coupled: the plain update
+                        best = _plain_update(neighbours, weights, stay_probability,
+                                             entry_cost, after, cell)
                 else:
                     u0, u1, u2, u3 = after[t0], after[t1], after[t2], after[t3]
                     if side_probability >= 0.0:
@@ -325,6 +374,34 @@ def windowed_sweeps(neighbours, weights, stay_probability, side_probability, ent
 
 
 @numba.njit(**_JIT)
+def _equal_split_value(success_probability, side_probability, stay_probability, cost,
+                       terms):  # pragma: no cover - compiled
+    """``_lagged_value`` for equal left, right and back weights (see ``equal_split_sweeps``).
+
+    Two candidates, the best move among the directions without self-coupling and the
+    best among those with it, compared by cross-multiplying: one division.
+    """
+    v0, v1, v2, v3, c0, c1, c2, c3 = terms
+    gain = success_probability - side_probability
+    coupled = c0 + c1 + c2 + c3
+    base = 1.0 + cost + side_probability * (v0 + v1 + v2 + v3)
+    shared = stay_probability + side_probability * coupled
+    free_best = min(min(np.inf if c0 else v0, np.inf if c1 else v1),
+                    min(np.inf if c2 else v2, np.inf if c3 else v3))
+    coupled_best = min(min(v0 if c0 else np.inf, v1 if c1 else np.inf),
+                       min(v2 if c2 else np.inf, v3 if c3 else np.inf))
+    free, free_share = base + gain * free_best, 1.0 - shared
+    lagged, lagged_share = base + gain * coupled_best, 1.0 - shared - gain
+    has_free = coupled < 4.0 and free_share > 0.0
+    has_lagged = coupled > 0.0 and lagged_share > 1e-12
+    if has_free and (not has_lagged or free * lagged_share <= lagged * free_share):
+        return free / free_share
+    if has_lagged:
+        return lagged / lagged_share
+    return np.inf
+
+
+@numba.njit(**_JIT)
 def equal_split_sweeps(neighbours, weights, success_probability, side_probability,
                        stay_probability, entry_cost, after, tolerance,
                        max_sweeps):  # pragma: no cover - compiled
@@ -337,27 +414,13 @@ def equal_split_sweeps(neighbours, weights, success_probability, side_probabilit
     two are compared by cross-multiplying, so a cell costs one division (18 ns against
     24 with two, random 1000x1000, safest).
     """
-    gain = success_probability - side_probability
     for sweep in range(max_sweeps):
         change = 0.0
         for cell in range(1, after.shape[0]):
-            v0, v1, v2, v3, c0, c1, c2, c3 = _lagged_terms(neighbours, after, cell)
-            coupled = c0 + c1 + c2 + c3
-            base = 1.0 + entry_cost[cell] + side_probability * (v0 + v1 + v2 + v3)
-            shared = stay_probability + side_probability * coupled
-            free_best = min(min(np.inf if c0 else v0, np.inf if c1 else v1),
-                            min(np.inf if c2 else v2, np.inf if c3 else v3))
-            coupled_best = min(min(v0 if c0 else np.inf, v1 if c1 else np.inf),
-                               min(v2 if c2 else np.inf, v3 if c3 else np.inf))
-            free, free_share = base + gain * free_best, 1.0 - shared
-            lagged, lagged_share = base + gain * coupled_best, 1.0 - shared - gain
-            has_free = coupled < 4.0 and free_share > 0.0
-            has_lagged = coupled > 0.0 and lagged_share > 1e-12
-            if has_free and (not has_lagged or free * lagged_share <= lagged * free_share):
-                best = free / free_share
-            elif has_lagged:
-                best = lagged / lagged_share
-            else:  # every direction upstream or blocked: the plain update
+            best = _equal_split_value(success_probability, side_probability,
+                                      stay_probability, entry_cost[cell],
+                                      _lagged_terms(neighbours, after, cell))
+            if best == np.inf:  # every direction upstream or blocked: the plain update
                 best = _plain_update(neighbours, weights, stay_probability, entry_cost,
                                      after, cell)
             change = max(change, abs(best - after[cell]))
@@ -619,23 +682,71 @@ def policy_sweeps(neighbours, weights, stay_probability, entry_costs, after, cod
 
 
 @numba.njit(**_JIT)
+def _lagged_window_pass(neighbours, weights, stay_probability, coupled, inverse, entry_costs,
+                        after, started, codes, first, last):  # pragma: no cover - compiled
+    """``_policy_pass`` over a window with the neighbours beyond it lagged.
+
+    A neighbour numbered ``last`` or later enters as ``U(s) + (U(n) - started(s))``,
+    ``started`` the values before the pass, where the coupling stays within
+    ``_MAX_LAGGED_COUPLING`` (see ``windowed_sweeps``' ``lag_beyond``). Returns the
+    largest change.
+    """
+    costs = after.shape[1]
+    change = 0.0
+    for cell in range(first, last):
+        code = codes[cell]
+        move = code >> 4
+        t0, t1, t2, t3 = (neighbours[cell, 0], neighbours[cell, 1], neighbours[cell, 2],
+                          neighbours[cell, 3])
+        beyond = ((1 if t0 >= last else 0) | (2 if t1 >= last else 0)
+                  | (4 if t2 >= last else 0) | (8 if t3 >= last else 0))
+        lagged = code | beyond
+        if stay_probability + coupled[lagged] > _MAX_LAGGED_COUPLING:
+            lagged = code
+        shared, scale = coupled[code], inverse[lagged]
+        beyond_weight = coupled[lagged] - shared
+        w0, w1, w2, w3 = (weights[move, 0], weights[move, 1], weights[move, 2],
+                          weights[move, 3])
+        for cost in range(costs):
+            here = after[cell, cost]
+            value = scale * (entry_costs[cell, cost] + w0 * after[t0, cost]
+                             + w1 * after[t1, cost] + w2 * after[t2, cost]
+                             + w3 * after[t3, cost] - shared * here
+                             - beyond_weight * started[cell, cost])
+            change = max(change, abs(value - here))
+            after[cell, cost] = value
+    return change
+
+
+@numba.njit(**_JIT)
 def windowed_policy_sweeps(neighbours, weights, stay_probability, entry_costs, after, codes,
-                           bounds, tolerance, max_passes):  # pragma: no cover - compiled
+                           bounds, tolerance, max_passes,
+                           lag_beyond):  # pragma: no cover - compiled
     """Plain Gauss-Seidel for ``policy_sweeps``' equations, window by window.
 
     ``codes`` from ``policy_couplings`` without ``lagged`` (only the blocked directions
     enter through ``U(s)``). Windows as in ``windowed_sweeps`` (and for the same reason:
-    a plain sweep carries a wrong level of values outwards only a few levels at a time).
-    Returns the number of cell updates.
+    a plain sweep carries a wrong level of values outwards only a few levels at a time);
+    ``lag_beyond`` as there (``_lagged_window_pass``). Returns the number of cell
+    updates.
     """
     coupled, inverse = _coupling_tables(weights, stay_probability)
+    started = np.empty((after.shape[0] if lag_beyond else 0, after.shape[1]))
+    if lag_beyond:
+        started[:] = after
     updates = 0
     for window in range(bounds.shape[0] - 2):
         first, last = bounds[window], bounds[window + 2]
         for _ in range(max_passes):
             updates += last - first
-            if _policy_pass(neighbours, weights, coupled, inverse, entry_costs, after,
-                            codes, first, last) < tolerance:
+            if lag_beyond:
+                change = _lagged_window_pass(neighbours, weights, stay_probability, coupled,
+                                             inverse, entry_costs, after, started, codes,
+                                             first, last)
+            else:
+                change = _policy_pass(neighbours, weights, coupled, inverse, entry_costs,
+                                      after, codes, first, last)
+            if change < tolerance:
                 break
     return updates
 

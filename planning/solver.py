@@ -53,6 +53,7 @@ from navexplain.planning.iteration import (
     in_grid_order,
     lagged_then_windowed,
     level_width,
+    reaches_beyond_windows,
     slip_tables,
     use_kernel,
     window_bounds,
@@ -60,7 +61,7 @@ from navexplain.planning.iteration import (
 from navexplain.planning.mdp import Action, GridMDP, Objective, SlipKind
 from navexplain.planning.statistics import RouteStep, format_route, nominal_route, policy_values
 
-__all__ = ["GREEDY_TIE_TOLERANCE", "OPEN_FLOOR_SHARE", "RESIDUAL_TOLERANCE", "START_ABOVE",
+__all__ = ["GREEDY_TIE_TOLERANCE", "OPEN_FLOOR_EDGES", "RESIDUAL_TOLERANCE", "START_ABOVE",
            "TIE_TOLERANCE", "Plan", "evaluate_policy", "solve", "windows_first"]
 
 #: Relative tolerance under which two move costs count as tied when compared by callers.
@@ -80,11 +81,13 @@ RESIDUAL_TOLERANCE = 1e-10
 #: the minimum takes the updated one: 63 sweeps; shortest 45 either way, a maze 16, open
 #: floors' windows as many. 1.3 to 2 made no difference there; 1 is the old start.
 START_ABOVE = 1.5
-#: The share of cells with no blocked direction from which a map without entry costs
-#: counts as an open floor for ``windows_first`` (open floors and the band: 99.6 %; 1 %
-#: and 3 % obstacles: 95 % and 88 %, where the windows alone took 93 and 90 sweeps' worth
-#: against 84 and 66 for lagged sweeps then windows; 20 % obstacles: 41 %).
-OPEN_FLOOR_SHARE = 0.9
+#: ``windows_first``: a map counts as an open floor where its irregular cells (a blocked
+#: direction, or neighbours that cost differently to enter) number at most this many
+#: times its side, the square root of its cells: they lie along a few lines (the map's
+#: edges: 4; the band map's edges and crowd: 6), not scattered over the floor (1 % of
+#: the cells crowded or obstacles: 35 at 700x700, where lagged sweeps took 84-87 sweeps
+#: against 93-134 windowed sweeps' worth from the start).
+OPEN_FLOOR_EDGES = 16
 _NO_ACTION = -1
 
 
@@ -302,7 +305,8 @@ def _kernel_iteration(mdp: GridMDP, weight: float,
             numbered = numbered.renumbered(mdp, entry_cost, level_width(distances))
         kernels.windowed_sweeps(numbered.neighbours, tables.weights, tables.stay_probability,
                                 side if equal_split else -1.0, numbered.cost, numbered.after,
-                                numbered.bounds, change_tolerance, max_passes)
+                                numbered.bounds, change_tolerance, max_passes,
+                                numbered.lag_beyond)
 
     no_q_values = np.empty((0, 4))
 
@@ -315,7 +319,7 @@ def _kernel_iteration(mdp: GridMDP, weight: float,
                                     numbered.after,
                                     lambda: ROUND_OFF * float(numbered.after.max()),
                                     lagged_first=not windows_first(numbered.neighbours,
-                                                                   entry_cost))
+                                                                   numbered.cost))
     q_values = np.full((mdp.num_cells, 4), np.inf)
     bellman_residual(q_values)  # the same residual, now with the Q-values (grid order)
     q_values[mdp.destination] = 0.0
@@ -326,21 +330,26 @@ def _kernel_iteration(mdp: GridMDP, weight: float,
 def windows_first(neighbours: np.ndarray, entry_cost: np.ndarray) -> bool:
     """Whether the windowed sweeps should start at once, without lagged sweeps first.
 
-    Yes on open floors without entry costs: where no cell costs more to enter than
-    another (the shortest objective, or no crowded cell) and at least
-    ``OPEN_FLOOR_SHARE`` of the cells have no blocked direction. There moves tie exactly
-    everywhere, and the lagged sweeps cycle a little off the fixed point before they give
-    way (16-32 sweeps on a 1000x1000 open floor, 0.4 s of a 1.4 s solve), while the
-    windows take their fast path in nearly every cell. Elsewhere the lagged sweeps come
-    first: with crowds to go round, windows from the start crawl (a 700x700 map, 10 %
-    scattered crowds, safest: 650-830 windowed sweeps' worth against 50-55 lagged ones),
-    and between obstacles the lagged sweeps converge alone (20 % obstacles: 45 sweeps).
-    ``neighbours``: the sweep-order table (a blocked direction is the cell itself).
+    Yes on open floors: where the irregular cells, those with a blocked direction or
+    with neighbours that differ in what they cost to enter, are at most
+    ``OPEN_FLOOR_EDGES`` times the map's side. There moves tie exactly or
+    nearly, and the lagged sweeps cycle a little off the fixed point before they give
+    way (16-32 sweeps on a 1000x1000 open floor, 0.4 s of a 1.4 s solve; on the band
+    map, safest, 96 sweeps stalled at a residual of 10-20, where windows from the start
+    took 141 sweeps' worth in all against 96 + 78), while the windows take their fast
+    path in nearly every cell. Elsewhere the lagged sweeps come first: among scattered
+    crowds windows from the start crawl (700x700 maps, safest, 1 %, 3 %, 10 % and 30 %
+    of the cells crowded: 134, 182, 330 and 419 windowed sweeps' worth against 87, 64,
+    55 and 64 lagged ones), and between obstacles the lagged sweeps converge alone (20 %
+    obstacles: 45 sweeps). ``neighbours`` and ``entry_cost``: in sweep order (a blocked
+    direction is the cell itself).
     """
-    if entry_cost.any():
-        return False
-    cells = np.arange(neighbours.shape[0], dtype=neighbours.dtype)[:, None]
-    return bool((neighbours != cells).all(axis=1).mean() >= OPEN_FLOOR_SHARE)
+    count = neighbours.shape[0]
+    regular = (neighbours != np.arange(count, dtype=neighbours.dtype)[:, None]).all(axis=1)
+    first = entry_cost[neighbours[:, 0]]
+    for direction in range(1, 4):
+        regular &= entry_cost[neighbours[:, direction]] == first
+    return bool(count - np.count_nonzero(regular) <= OPEN_FLOOR_EDGES * np.sqrt(count))
 
 
 class _Numbered:
@@ -350,7 +359,9 @@ class _Numbered:
     nearer or farther) lie close by: 1.5-2x faster sweeps on large maps than indexing
     the grid directly. ``order[i]`` is the cell numbered ``i`` (the destination 0),
     ``rank`` the inverse (-1 for the cells left out);
-    ``bounds`` the windows of ``windowed_sweeps`` once the order follows ``after``.
+    ``bounds`` the windows of ``windowed_sweeps`` once the order follows ``after``, and
+    ``lag_beyond`` whether they lag the neighbours beyond them
+    (``iteration.reaches_beyond_windows``).
     """
 
     def __init__(self, mdp: GridMDP, order: np.ndarray, entry_cost: np.ndarray,
@@ -363,6 +374,7 @@ class _Numbered:
         self.neighbours = np.empty((order.size, 4), dtype=np.int32)
         kernels.renumbered_neighbours(mdp.neighbours, order, self.rank, self.neighbours)
         self.cost = entry_cost[order]
+        self.lag_beyond = bounds is not None and reaches_beyond_windows(self.neighbours, bounds)
 
     def renumbered(self, mdp: GridMDP, entry_cost: np.ndarray, width: float) -> _Numbered:
         """The same cells numbered by their current values (destination first).
@@ -374,7 +386,7 @@ class _Numbered:
         values = self.after - self.cost
         bounds = window_bounds(values.size, width)
         if (values[2:] >= values[1:-1]).all():
-            self.bounds = bounds
+            self.bounds, self.lag_beyond = bounds, reaches_beyond_windows(self.neighbours, bounds)
             return self
         ranked = np.concatenate(([0], 1 + np.argsort(values[1:], kind="stable")))
         return _Numbered(mdp, self.order[ranked], entry_cost, self.after[ranked], bounds)

@@ -28,6 +28,7 @@ from navexplain.planning.iteration import (
     in_grid_order,
     lagged_then_windowed,
     level_width,
+    reaches_beyond_windows,
     slip_tables,
     use_kernel,
     window_bounds,
@@ -243,7 +244,8 @@ class _Numbering(NamedTuple):
     blocked: the policy gives it probability 0); ``moves`` the policy's moves;
     ``lagged`` and ``plain`` their ``kernels.policy_couplings`` codes for the lagged
     and the windowed sweeps; ``bounds`` the windows of
-    ``kernels.windowed_policy_sweeps`` over that order.
+    ``kernels.windowed_policy_sweeps`` over that order, and ``lag_beyond`` whether they
+    lag the neighbours beyond them (``iteration.reaches_beyond_windows``).
     """
 
     order: np.ndarray
@@ -254,6 +256,7 @@ class _Numbering(NamedTuple):
     plain: np.ndarray
     tables: SlipTables
     bounds: np.ndarray
+    lag_beyond: bool
 
 
 #: The last numbering made, by its inputs' key, and the expected steps evaluated on
@@ -305,8 +308,9 @@ def _new_numbering(mdp: GridMDP, policy: np.ndarray,
     for codes, lag in ((lagged, True), (plain, False)):
         kernels.policy_couplings(neighbours, tables.weights, tables.stay_probability, moves,
                                  lag, codes)
-    return _Numbering(order, rank, neighbours, moves, lagged, plain, tables,
-                      window_bounds(order.size, level_width(mdp.distances_to_destination())))
+    bounds = window_bounds(order.size, level_width(mdp.distances_to_destination()))
+    return _Numbering(order, rank, neighbours, moves, lagged, plain, tables, bounds,
+                      reaches_beyond_windows(neighbours, bounds))
 
 
 def _kernel_policy_values(mdp: GridMDP, policy: np.ndarray, entry_costs: Sequence[np.ndarray],
@@ -351,7 +355,8 @@ def _kernel_policy_values(mdp: GridMDP, policy: np.ndarray, entry_costs: Sequenc
         # band's safest policy sweep 3700 times too long: 18 passes of 13 sweeps).
         kernels.windowed_policy_sweeps(neighbours, tables.weights, tables.stay_probability,
                                        cost, after, numbering.plain, numbering.bounds,
-                                       change_tolerance * scale(), max_passes)
+                                       change_tolerance * scale(), max_passes,
+                                       numbering.lag_beyond)
 
     def relative_residual() -> float:
         # Relative to the largest values, as round-off is; one scale for all columns: a
@@ -559,7 +564,7 @@ def _generating_bound(numbering: _Numbering, steps: int,
             else:
                 kernels.windowed_policy_sweeps(numbering.neighbours, weights, stay, no_cost,
                                                values, numbering.plain, numbering.bounds,
-                                               0.0, _GENERATING_PASSES)
+                                               0.0, _GENERATING_PASSES, False)
             certified = np.maximum(values[:, 0], 1.0)  # h >= 1, whatever the sweeps left
             residual = kernels.generating_residual(numbering.neighbours, tables.weights,
                                                    tables.stay_probability, numbering.moves,

@@ -9,7 +9,18 @@ import itertools
 
 import numpy as np
 import pytest
-from navexplain.planning import GridMDP, Objective, TransitionModel, kernels, solve, solver
+from navexplain.planning import (
+    CellKind,
+    GridMap,
+    GridMDP,
+    Objective,
+    TransitionModel,
+    kernels,
+    route_statistics,
+    solve,
+    solver,
+    statistics,
+)
 from navexplain.planning.iteration import (
     LAGGED_PATIENCE,
     LAGGED_SWEEPS_PER_CHECK,
@@ -17,6 +28,7 @@ from navexplain.planning.iteration import (
     WINDOW_PASSES,
     lagged_then_windowed,
     level_width,
+    reaches_beyond_windows,
     window_bounds,
 )
 from navexplain.planning.solver import RESIDUAL_TOLERANCE
@@ -215,15 +227,24 @@ def test_starting_above_the_optimum_takes_fewer_sweeps_on_crowded_maps(monkeypat
                                                              rel=1e-9)
 
 
-@pytest.mark.parametrize(("kind", "objective", "windows_at_once"), [
-    ("open", Objective.SHORTEST, True),
-    ("band", Objective.SHORTEST, True),  # the crowds cost nothing to the shortest objective
-    ("band", Objective.SAFEST, False),
-    ("random", Objective.SHORTEST, False),
-])
-def test_windows_start_at_once_only_on_open_floors_without_entry_costs(monkeypatch, kind,
-                                                                      objective,
-                                                                      windows_at_once):
+def _scattered_crowds(size: int, share: float) -> GridMap:
+    """An open floor with ``share`` of its cells crowded, drawn independently (seed 1)."""
+    kinds = np.full((size, size), CellKind.CORRIDOR, dtype=np.uint8)
+    kinds[np.random.default_rng(1).random((size, size)) < share] = CellKind.CROWDED
+    kinds[0, 0], kinds[-1, -1] = CellKind.START, CellKind.DESTINATION
+    return GridMap(kinds, name="scattered-crowds")
+
+
+@pytest.mark.parametrize(("grid_map", "objective", "windows_at_once"), [
+    (make_map("open", 120), Objective.SHORTEST, True),
+    (make_map("band", 120), Objective.SHORTEST, True),  # crowds cost nothing to shortest
+    (make_map("band", 120), Objective.SAFEST, True),  # one crowd: its edges are lines
+    (_scattered_crowds(120, 0.1), Objective.SAFEST, False),
+    (_scattered_crowds(120, 0.1), Objective.SHORTEST, True),
+    (make_map("random", 120), Objective.SHORTEST, False),
+], ids=["open", "band-shortest", "band-safest", "crowds-safest", "crowds-shortest", "random"])
+def test_windows_start_at_once_only_on_open_floors(monkeypatch, grid_map, objective,
+                                                   windows_at_once):
     calls = []
 
     def spied(name):
@@ -236,10 +257,60 @@ def test_windows_start_at_once_only_on_open_floors_without_entry_costs(monkeypat
 
     for name in ("equal_split_sweeps", "windowed_sweeps"):
         monkeypatch.setattr(kernels, name, spied(name))
-    mdp = GridMDP(make_map(kind, 120))
+    mdp = GridMDP(grid_map)
     plan = solve(mdp, objective, kernel=True)
     assert (calls[:1] == ["windowed_sweeps"]) == windows_at_once, calls
     assert ("equal_split_sweeps" not in calls) == windows_at_once
     reference = solve(mdp, objective, kernel=False)
     finite = np.isfinite(reference.values)
     assert plan.values[finite] == pytest.approx(reference.values[finite], rel=1e-9)
+
+
+def _windowed_work(monkeypatch, name: str, lag_beyond: bool | None) -> list[int]:
+    """Spy on the windowed kernel ``name``: its updates, its ``lag_beyond`` forced if given."""
+    kernel, updates = getattr(kernels, name), []
+
+    def spy(*arguments):
+        arguments = (*arguments[:-1], arguments[-1] if lag_beyond is None else lag_beyond)
+        updates.append(kernel(*arguments))
+        return updates[-1]
+
+    monkeypatch.setattr(kernels, name, spy)
+    return updates
+
+
+@pytest.mark.parametrize(("size", "name"), [(150, "windowed_sweeps"),
+                                            (400, "windowed_policy_sweeps")],
+                         ids=["solver", "statistics"])
+def test_windows_lag_the_neighbours_beyond_them_where_values_jump(monkeypatch, size, name):
+    # On the band map's safest route a crowded cell's neighbour one row deeper is a
+    # hundred levels of values on, windows away; plain windows fed its stale value back
+    # and the residual fell a few times a pass. Lagged (kernels.windowed_sweeps), the
+    # windows do the same job in at most 3/4 of the updates, to the same values.
+    mdp = GridMDP(make_map("band", size))
+    results, work = {}, {}
+    for lag_beyond in (None, False):  # as the solver decides (it lags here), then never
+        updates = _windowed_work(monkeypatch, name, lag_beyond)
+        plan = solve(mdp, Objective.SAFEST, kernel=True)
+        results[lag_beyond] = (plan.values,
+                               route_statistics(mdp, plan.policy, guide=plan.values,
+                                                crowd_weight=plan.crowd_weight, kernel=True))
+        work[lag_beyond] = sum(updates)
+    assert 0 < work[None] <= 0.75 * work[False], work
+    assert results[None][0] == pytest.approx(results[False][0], rel=1e-9)
+    lagged, plain = results[None][1], results[False][1]
+    assert lagged.expected_steps == pytest.approx(plain.expected_steps, rel=1e-9)
+    assert lagged.expected_crowded == pytest.approx(plain.expected_crowded, rel=1e-9, abs=1e-12)
+
+
+@pytest.mark.parametrize(("objective", "lagged"), [(Objective.SHORTEST, False),
+                                                  (Objective.SAFEST, True)])
+def test_windows_lag_only_where_neighbours_lie_windows_apart(objective, lagged):
+    # With unit costs (shortest) every neighbour is a level or two from its cell, inside
+    # the next window, and the windows keep their plain, faster update; the safest
+    # values jump by a crowd's cost at the band's cells.
+    mdp = GridMDP(make_map("band", 150))
+    plan = solve(mdp, objective, kernel=True)
+    numbering = statistics._numbering(mdp, plan.policy, plan.values)
+    assert reaches_beyond_windows(numbering.neighbours, numbering.bounds) == lagged
+    assert numbering.lag_beyond == lagged
