@@ -122,7 +122,9 @@ def reaches_beyond_windows(neighbours: np.ndarray, bounds: np.ndarray) -> bool:
     benchmark's maps, shortest objective: none; safest: 0 to 4 % of the cells).
     """
     length = int(bounds[min(2, bounds.size - 1)] - bounds[0])
-    ahead = neighbours.max(axis=1) - np.arange(neighbours.shape[0], dtype=neighbours.dtype)
+    columns = neighbours.T  # column by column: a reduction along rows of 4 is slow
+    ahead = np.maximum(np.maximum(columns[0], columns[1]), np.maximum(columns[2], columns[3]))
+    ahead -= np.arange(neighbours.shape[0], dtype=neighbours.dtype)
     return bool((ahead > length).any())
 
 

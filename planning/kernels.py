@@ -342,7 +342,7 @@ def windowed_sweeps(neighbours, weights, stay_probability, side_probability, ent
                 t0, t1, t2, t3 = (neighbours[cell, 0], neighbours[cell, 1],
                                   neighbours[cell, 2], neighbours[cell, 3])
                 if (t0 == cell or t1 == cell or t2 == cell or t3 == cell
-                        or max(max(t0, t1), max(t2, t3)) >= beyond):
+                        or (lag_beyond and max(max(t0, t1), max(t2, t3)) >= beyond)):
                     terms = _window_terms(neighbours, after, cell, beyond,
                                           started[cell] if lag_beyond else 0.0)
                     if side_probability >= 0.0:

@@ -345,10 +345,14 @@ def windows_first(neighbours: np.ndarray, entry_cost: np.ndarray) -> bool:
     direction is the cell itself).
     """
     count = neighbours.shape[0]
-    regular = (neighbours != np.arange(count, dtype=neighbours.dtype)[:, None]).all(axis=1)
-    first = entry_cost[neighbours[:, 0]]
-    for direction in range(1, 4):
-        regular &= entry_cost[neighbours[:, direction]] == first
+    cells, columns = np.arange(count, dtype=neighbours.dtype), neighbours.T
+    regular = columns[0] != cells
+    for column in columns[1:]:
+        regular &= column != cells
+    if entry_cost.any():
+        first = entry_cost[columns[0]]
+        for column in columns[1:]:
+            regular &= entry_cost[column] == first
     return bool(count - np.count_nonzero(regular) <= OPEN_FLOOR_EDGES * np.sqrt(count))
 
 
