@@ -16,6 +16,7 @@ from navexplain.planning.mdp import MOVES, GridMDP, SlipKind, TransitionModel
 
 __all__ = [
     "KERNEL_MIN_CELLS",
+    "LAGGED_BLOWUP",
     "LAGGED_NEAR_FALL",
     "LAGGED_PATIENCE",
     "LAGGED_SWEEPS_PER_CHECK",
@@ -56,6 +57,12 @@ WINDOWED_BELOW = 1.0
 #: sweeps' worth of updates; lagged sweeps that merely halved it in 16 (the expected
 #: crowded entries from 0 on a random 1000x1000 map) took 0.9 s where windows took 0.2.
 LAGGED_NEAR_FALL = 0.1
+#: A lagged check above this many times the start's residual ends the lagged sweeps at
+#: once (the windows start from the start): they amplify a transient there. The policy
+#: evaluation of the band's shortest route, started from its exact expected steps and
+#: E[crowded] = 0: 3.8e-4 (relative), 0.11, 0.16, then the windows from the start; the
+#: solver's largest rise that went on to converge lagged: 0.9 to 10 (random 3000x3000).
+LAGGED_BLOWUP = 100.0
 #: Breadth-first levels per window of ``windowed_sweeps`` and the most passes per
 #: window between residual checks. Measured on 1000x1000 open floors: 8-16 levels and
 #: 10-30 passes change little; 2 levels need 3 times the work.
@@ -155,7 +162,8 @@ def lagged_then_windowed(lagged, windowed, residual, tolerance: float, values: n
     order. Lagged sweeps run ``LAGGED_SWEEPS_PER_CHECK`` at a time and give way to the
     windows once they stall (``LAGGED_PATIENCE`` checks without a new minimum) or, once
     a check has been below ``WINDOWED_BELOW``, as soon as two checks in a row there do
-    not cut it by ``LAGGED_NEAR_FALL``: close to the fixed point windows gain more. The
+    not cut it by ``LAGGED_NEAR_FALL``: close to the fixed point windows gain more; and
+    at once after a check above ``LAGGED_BLOWUP`` times the start's residual. The
     start's residual does not count as close: the solver starts above the optimum, from
     smooth values 50 % off whose residual is below 1 (random 3000x3000: 0.9, then 10, 5,
     2, 0.5, 1e-2, ...; counted as close, it handed over to the windows after 10 and 5,
@@ -193,11 +201,11 @@ def lagged_then_windowed(lagged, windowed, residual, tolerance: float, values: n
         slow = slow + 1 if near and current >= reached * LAGGED_NEAR_FALL else 0
         stalled = 0 if current < smallest else stalled + 1
         reached, smallest = current, min(smallest, current)
-        if stalled >= LAGGED_PATIENCE or slow >= 2:
+        if stalled >= LAGGED_PATIENCE or slow >= 2 or current > LAGGED_BLOWUP * start:
             break
     if start < smallest:  # no check improved on the start: start again from it
         values[...] = started
-        reached = start
+        reached = residual()  # the start's again, and what the callers read with it
     del started
     best, stalled = reached, 0
     for _ in range(MAX_WINDOWED_PASSES):

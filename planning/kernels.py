@@ -756,10 +756,13 @@ def policy_residuals(neighbours, weights, stay_probability, entry_costs, after, 
                      residuals):  # pragma: no cover - compiled
     """``residuals[j] = max_s |(T_pi x_j)(s) - x_j(s)|`` over cells ``1 .. n-1``.
 
-    Same numbering and ``after = x + c`` as ``policy_sweeps``.
+    Same numbering and ``after = x + c`` as ``policy_sweeps``. Returns the largest
+    ``x_j(s)`` there (0 if none is positive), the scale the residuals are relative to,
+    read in the same pass (apart, ``(after - c).max()`` took 41 ms a check at 2000x2000).
     """
     count, costs = after.shape
     residuals[:] = 0.0
+    largest = 0.0
     for cell in range(1, count):
         move = policy[cell]
         for cost in range(costs):
@@ -767,8 +770,10 @@ def policy_residuals(neighbours, weights, stay_probability, entry_costs, after, 
             for direction in range(4):
                 backed += weights[move, direction] * after[neighbours[cell, direction], cost]
             # after - c = x: the backup of x is ``backed``; compare with x(s).
-            residuals[cost] = max(residuals[cost],
-                                  abs(backed - (after[cell, cost] - entry_costs[cell, cost])))
+            value = after[cell, cost] - entry_costs[cell, cost]
+            residuals[cost] = max(residuals[cost], abs(backed - value))
+            largest = max(largest, value)
+    return largest
 
 
 @numba.njit(**_JIT)

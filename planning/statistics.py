@@ -341,10 +341,11 @@ def _kernel_policy_values(mdp: GridMDP, policy: np.ndarray, entry_costs: Sequenc
         if values is not None:
             after[1:, column] += values[numbering.order[1:]]  # x(D) = 0 stays
     residuals = np.empty(cost.shape[1])
+    largest = [1.0]  # the largest value at the last residual, at least 1
 
     def scale() -> float:
         """The largest value: the residual and the changes are relative to it."""
-        return max(1.0, float((after - cost).max(initial=0.0)))
+        return largest[0]
 
     def lagged(change_tolerance: float, max_sweeps: int) -> None:
         kernels.policy_sweeps(neighbours, tables.weights, tables.stay_probability, cost,
@@ -363,8 +364,9 @@ def _kernel_policy_values(mdp: GridMDP, policy: np.ndarray, entry_costs: Sequenc
         # small expectation beside a large one (E[crowded] beside the total cost) needs
         # no more absolute precision than the large one has (the band's safest policy at
         # 1000x1000 took 44 windowed passes at a scale of its own, 8 at the total's).
-        kernels.policy_residuals(neighbours, tables.weights, tables.stay_probability, cost,
-                                 after, numbering.moves, residuals)
+        largest[0] = max(1.0, kernels.policy_residuals(neighbours, tables.weights,
+                                                       tables.stay_probability, cost, after,
+                                                       numbering.moves, residuals))
         return float(residuals.max()) / scale()
 
     lagged_then_windowed(lagged, windowed, relative_residual, _KERNEL_RESIDUAL_TOLERANCE,

@@ -102,12 +102,28 @@ def test_a_start_below_one_does_not_count_as_close_to_the_fixed_point():
 
 
 def test_where_no_check_improves_on_the_start_the_windows_start_from_it():
-    # 0.1 at the start, then 10 and 3 and never below 3 again.
-    trace = [0.1, 10.0, 3.0] + [5.0] * LAGGED_PATIENCE + [1e-3, 1e-11]
+    # 0.1 at the start, then 10 and 3 and never below 3 again; back at the start, its
+    # residual is checked again (the policy evaluation's scale is read with it).
+    trace = [0.1, 10.0, 3.0] + [5.0] * LAGGED_PATIENCE + [0.1, 1e-3, 1e-11]
     script = Script(*trace)
     assert script.run() == 1e-11
     assert script.calls == ["lagged"] * (2 + LAGGED_PATIENCE) + ["windowed"] * 2
     assert script.values[0] == 200
+
+
+def test_a_lagged_check_far_above_the_start_hands_over_to_the_windows_at_once():
+    # The policy evaluation of the band's shortest route: 3.8e-4 at the start, 0.11 after
+    # one lagged check (a transient the lagged sweeps amplify); the windows start from
+    # the start's values, checked again.
+    script = Script(3.8e-4, 0.11, 3.8e-4, 1e-6, 1e-11)
+    assert script.run() == 1e-11
+    assert script.calls == ["lagged", "windowed", "windowed"]
+    assert script.values[0] == 200
+    # Below that rise the lagged sweeps go on (the solver's 0.9, 10, 5, ... on the random
+    # 3000x3000 map).
+    script = Script(0.9, 10.0, 5.0, 1e-11)
+    assert script.run() == 1e-11
+    assert script.calls == ["lagged"] * 3
 
 
 def test_far_from_the_fixed_point_lagged_sweeps_go_on_while_they_reach_new_minima():
@@ -129,20 +145,22 @@ def test_lagged_sweeps_that_stall_far_away_give_way_to_the_windows():
 def test_windows_go_on_through_a_residual_that_rises_and_falls():
     # The first windowed passes on an open floor: 0.4, 2, 0.7, 1, 0.5, ... (once, four
     # passes without a new minimum ended the solve with an error bound of 1.7).
-    trace = [0.1, 0.4, 2.0, 0.7, 1.0, 0.5, 0.45, 0.6, 0.2, 1e-3, 1e-11]
+    # Two lagged checks above the start's 0.1: the windows start from it (checked again).
+    trace = [0.1, 0.4, 2.0, 0.1, 0.7, 1.0, 0.5, 0.45, 0.6, 0.2, 1e-3, 1e-11]
     script = Script(*trace)
     assert script.run() == 1e-11
-    assert script.calls == ["lagged"] * 2 + ["windowed"] * (len(trace) - 3)
+    assert script.calls == ["lagged"] * 2 + ["windowed"] * (len(trace) - 4)
 
 
 def test_windows_stop_short_only_at_round_off_or_after_their_limit():
-    # Round-off keeps the residual at 3e-10 above a tolerance of 1e-10: four passes
-    # without a new minimum, then the residual reached is returned.
-    script = Script(0.1, 0.5, 0.6, 3e-10)
+    # Round-off keeps the residual at 3e-10 above a tolerance of 1e-10 (after lagged
+    # checks above the start, the windows start from it): four passes without a new
+    # minimum, then the residual reached is returned.
+    script = Script(0.1, 0.5, 0.6, 0.1, 3e-10)
     assert script.run(round_off=1e-9) == 3e-10
     assert script.calls == ["lagged"] * 2 + ["windowed"] * 5
     # Above round-off the windows go on, to their limit.
-    script = Script(0.1, 0.5, 0.6, 3e-3)
+    script = Script(0.1, 0.5, 0.6, 0.1, 3e-3)
     assert script.run(round_off=1e-9) == 3e-3
     assert script.calls.count("windowed") == MAX_WINDOWED_PASSES
 
