@@ -698,21 +698,23 @@ def _lagged_window_pass(neighbours, weights, stay_probability, coupled, inverse,
         move = code >> 4
         t0, t1, t2, t3 = (neighbours[cell, 0], neighbours[cell, 1], neighbours[cell, 2],
                           neighbours[cell, 3])
-        beyond = ((1 if t0 >= last else 0) | (2 if t1 >= last else 0)
-                  | (4 if t2 >= last else 0) | (8 if t3 >= last else 0))
-        lagged = code | beyond
-        if stay_probability + coupled[lagged] > _MAX_LAGGED_COUPLING:
-            lagged = code
+        lagged = code
+        if max(max(t0, t1), max(t2, t3)) >= last:  # about a tenth of the cells
+            lagged |= ((1 if t0 >= last else 0) | (2 if t1 >= last else 0)
+                       | (4 if t2 >= last else 0) | (8 if t3 >= last else 0))
+            if stay_probability + coupled[lagged] > _MAX_LAGGED_COUPLING:
+                lagged = code
         shared, scale = coupled[code], inverse[lagged]
         beyond_weight = coupled[lagged] - shared
         w0, w1, w2, w3 = (weights[move, 0], weights[move, 1], weights[move, 2],
                           weights[move, 3])
         for cost in range(costs):
             here = after[cell, cost]
-            value = scale * (entry_costs[cell, cost] + w0 * after[t0, cost]
-                             + w1 * after[t1, cost] + w2 * after[t2, cost]
-                             + w3 * after[t3, cost] - shared * here
-                             - beyond_weight * started[cell, cost])
+            value = (entry_costs[cell, cost] + w0 * after[t0, cost] + w1 * after[t1, cost]
+                     + w2 * after[t2, cost] + w3 * after[t3, cost] - shared * here)
+            if lagged != code:  # read the values before the pass only where lagged
+                value -= beyond_weight * started[cell, cost]
+            value *= scale
             change = max(change, abs(value - here))
             after[cell, cost] = value
     return change

@@ -345,15 +345,18 @@ def windows_first(neighbours: np.ndarray, entry_cost: np.ndarray) -> bool:
     direction is the cell itself).
     """
     count = neighbours.shape[0]
+    most = OPEN_FLOOR_EDGES * np.sqrt(count)  # irregular cells
     cells, columns = np.arange(count, dtype=neighbours.dtype), neighbours.T
     regular = columns[0] != cells
     for column in columns[1:]:
         regular &= column != cells
+    if count - np.count_nonzero(regular) > most:  # obstacles: no need to look at costs
+        return False
     if entry_cost.any():
         first = entry_cost[columns[0]]
         for column in columns[1:]:
             regular &= entry_cost[column] == first
-    return bool(count - np.count_nonzero(regular) <= OPEN_FLOOR_EDGES * np.sqrt(count))
+    return bool(count - np.count_nonzero(regular) <= most)
 
 
 class _Numbered:
