@@ -87,6 +87,11 @@ def bfs_order(neighbours, free, source, distances, order):  # pragma: no cover -
     return tail
 
 
+#: ``dijkstra_order`` keeps its cells in Dial's buckets while the costs of entering a cell
+#: differ by at most this factor (a crowd weight up to 10^4), in a binary heap beyond.
+_MAX_BUCKETS = 10**4
+
+
 @numba.njit(**_JIT)
 def dijkstra_order(neighbours, free, source, weights, stay_probability, step_cost,
                    progress, costs, order):  # pragma: no cover - compiled
@@ -99,13 +104,106 @@ def dijkstra_order(neighbours, free, source, weights, stay_probability, step_cos
     always arrives. The cost of a move that risks a slip into a crowd is in it, so for a
     crowd weight > 0 these costs and their order are far closer to the optimal values
     than plain shortest paths (the safest solve on a random map needed 2.4 times fewer
-    sweeps from them). Dijkstra with a binary heap, from the source outwards (moves are
-    symmetric: the move from ``s = neighbours[t, m]`` to ``t`` is the opposite of ``m``).
-    Fills ``costs`` (inf where unreachable) and ``order`` (by increasing cost,
-    ``source`` first); returns how many cells were reached.
+    sweeps from them). Dijkstra from the source outwards (moves are symmetric: the move
+    from ``s = neighbours[t, m]`` to ``t`` is the opposite of ``m``), in Dial's buckets
+    (``_dial_search``) or, where entry costs differ too much for them, a binary heap
+    (``_heap_search``). Fills ``costs`` (inf where unreachable) and ``order`` (by
+    increasing cost, ``source`` first); returns how many cells were reached.
     """
     costs[:] = np.inf
     costs[source] = 0.0
+    lowest, highest = np.inf, 0.0
+    for cell in range(costs.shape[0]):
+        if free[cell]:
+            lowest, highest = min(lowest, step_cost[cell]), max(highest, step_cost[cell])
+    if highest <= _MAX_BUCKETS * lowest:
+        return _dial_search(neighbours, free, source, weights, stay_probability, step_cost,
+                            progress, lowest / progress, int(highest / lowest) + 2, costs,
+                            order)
+    return _heap_search(neighbours, free, source, weights, stay_probability, step_cost,
+                        progress, costs, order)
+
+
+@numba.njit(**_JIT)
+def _move_cost(neighbours, weights, stay_probability, step_cost, progress, cell,
+               move):  # pragma: no cover - compiled
+    """The relaxed cost of the move from ``cell`` in direction ``move`` (see above)."""
+    expected = stay_probability * step_cost[cell]
+    for direction in range(4):
+        expected += weights[move, direction] * step_cost[neighbours[cell, direction]]
+    return expected / progress
+
+
+@numba.njit(**_JIT)
+def _dial_search(neighbours, free, source, weights, stay_probability, step_cost, progress,
+                 width, slots, costs, order):  # pragma: no cover - compiled
+    """``dijkstra_order`` in Dial's buckets: costs ``[b w, (b + 1) w)`` in bucket ``b``.
+
+    ``width`` is the cheapest a move can be (the cheapest entry cost over ``progress``),
+    so a bucket's cells are final when it is reached: they are taken out at once, sorted
+    by cost, and expanded; ``slots`` buckets in a ring cover the dearest move. A cell
+    whose cost falls moves to its new bucket (doubly linked lists). Twice as fast as the
+    heap (random 1000x1000, safest: 0.12 s against 0.23; 2000x2000: 0.56 against
+    1.07): a heap's sift touches memory all over a million entries.
+    """
+    count = costs.shape[0]
+    head = np.full(slots, -1, dtype=np.int32)
+    after, before = np.empty(count, dtype=np.int32), np.empty(count, dtype=np.int32)
+    where = np.empty(count, dtype=np.int32)  # the slot of a cell in a bucket
+    state = np.zeros(count, dtype=np.uint8)  # 0 unseen, 1 in a bucket, 2 taken out, 3 done
+    batch = np.empty(count, dtype=np.int32)
+    head[0], after[source], before[source], where[source], state[source] = source, -1, -1, 0, 1
+    queued, reached, bucket = 1, 0, 0
+    while queued > 0:
+        slot = bucket % slots
+        if head[slot] == -1:
+            bucket += 1
+            continue
+        size, cell = 0, head[slot]
+        while cell != -1:
+            batch[size], state[cell] = cell, 2
+            size += 1
+            cell = after[cell]
+        head[slot] = -1
+        queued -= size
+        taken = batch[:size][np.argsort(costs[batch[:size]])] if size > 1 else batch[:size]
+        for cell in taken:
+            state[cell] = 3
+            order[reached] = cell
+            reached += 1
+            for move in range(4):
+                other = neighbours[cell, move]
+                if other == cell or state[other] == 3 or not free[other]:
+                    continue
+                # MOVES pairs opposites (north 0 / south 1, east 2 / west 3): move ^ 1
+                # is the move from ``other`` to ``cell``.
+                through = costs[cell] + _move_cost(neighbours, weights, stay_probability,
+                                                   step_cost, progress, other, move ^ 1)
+                if through >= costs[other]:
+                    continue
+                if state[other] == 1:  # out of its old bucket
+                    if before[other] == -1:
+                        head[where[other]] = after[other]
+                    else:
+                        after[before[other]] = after[other]
+                    if after[other] != -1:
+                        before[after[other]] = before[other]
+                    queued -= 1
+                costs[other] = through
+                if state[other] != 2:  # into the new one (a cell taken out stays out)
+                    target = max(int(through / width), bucket) % slots  # round-off: >= now
+                    after[other], before[other], where[other] = head[target], -1, target
+                    if head[target] != -1:
+                        before[head[target]] = other
+                    head[target], state[other] = other, 1
+                    queued += 1
+    return reached
+
+
+@numba.njit(**_JIT)
+def _heap_search(neighbours, free, source, weights, stay_probability, step_cost, progress,
+                 costs, order):  # pragma: no cover - compiled
+    """``dijkstra_order`` on a binary heap (``heapq``), for any spread of entry costs."""
     done = np.zeros(costs.shape[0], dtype=np.bool_)
     heap = [(0.0, np.int64(source))]
     count = 0
@@ -120,12 +218,8 @@ def dijkstra_order(neighbours, free, source, weights, stay_probability, step_cos
             other = neighbours[cell, move]
             if other == cell or done[other] or not free[other]:
                 continue
-            towards = move ^ 1  # MOVES pairs opposites: north 0 / south 1, east 2 / west 3
-            expected = stay_probability * step_cost[other]
-            for direction in range(4):
-                expected += weights[towards, direction] * step_cost[neighbours[other,
-                                                                               direction]]
-            through = cost + expected / progress
+            through = cost + _move_cost(neighbours, weights, stay_probability, step_cost,
+                                        progress, other, move ^ 1)
             if through < costs[other]:
                 costs[other] = through
                 heapq.heappush(heap, (through, np.int64(other)))

@@ -146,6 +146,51 @@ def test_kernel_and_numpy_agree_on_random_maps(model, objective):
     assert np.array_equal(compiled.policy, reference.policy)
 
 
+def _relaxed_search(search, mdp: GridMDP, crowd_weight: float) -> tuple[np.ndarray, np.ndarray]:
+    """The relaxed costs and order of ``kernels.<search>`` from the destination."""
+    from navexplain.planning import kernels
+    from navexplain.planning.iteration import slip_tables
+    from navexplain.planning.mdp import SlipKind
+
+    tables, model = slip_tables(mdp.transition_model), mdp.transition_model
+    progress = model.success_probability - model.probability(SlipKind.BACK)
+    step_cost = 1.0 + crowd_weight * mdp.crowded
+    costs = np.full(mdp.num_cells, np.inf)
+    costs[mdp.destination] = 0.0
+    order = np.empty(mdp.num_cells, dtype=np.int64)
+    arguments = (mdp.neighbours, mdp.free, mdp.destination, tables.weights,
+                 tables.stay_probability, step_cost, progress)
+    if search == "_dial_search":
+        width = step_cost[mdp.free].min() / progress
+        arguments += (width, int(step_cost[mdp.free].max() / step_cost[mdp.free].min()) + 2)
+    count = getattr(kernels, search)(*arguments, costs, order)
+    return costs, order[:count]
+
+
+@pytest.mark.parametrize("kind", ["random", "band"])
+def test_dials_buckets_find_the_heaps_costs_in_order(kind):
+    # The relaxed Dijkstra behind the compiled solver's start: in Dial's buckets (crowd
+    # weights up to 10^4) the same costs as on the binary heap, cells in cost order.
+    mdp = GridMDP(make_map(kind, 60, 2))
+    heap_costs, heap_order = _relaxed_search("_heap_search", mdp, 100.0)
+    costs, order = _relaxed_search("_dial_search", mdp, 100.0)
+    assert np.array_equal(np.isfinite(costs), np.isfinite(heap_costs))
+    assert costs[np.isfinite(costs)] == pytest.approx(heap_costs[np.isfinite(costs)],
+                                                      rel=1e-12)
+    assert sorted(order) == sorted(heap_order)
+    assert (np.diff(costs[order]) >= 0).all()
+
+
+def test_a_crowd_weight_beyond_the_buckets_searches_on_the_heap():
+    # Entry costs 1 and 10^9 + 1: Dial would need a billion buckets (4 GB); the search
+    # takes the heap and finds its costs.
+    mdp = GridMDP(make_map("random", 40, 3))
+    heap_costs, _ = _relaxed_search("_heap_search", mdp, 1e9)
+    costs, order = _relaxed_search("dijkstra_order", mdp, 1e9)
+    assert np.array_equal(costs, heap_costs)
+    assert (np.diff(costs[order]) >= 0).all()
+
+
 @settings(max_examples=40, deadline=None)
 @given(rows=st.integers(1, 7), cols=st.integers(2, 7), seed=st.integers(0, 10**6),
        success=st.floats(0.3, 1.0), weights=st.tuples(*[st.integers(0, 3)] * 4),
