@@ -889,8 +889,8 @@ def generating_residual(neighbours, weights, stay_probability, policy, growth,
 
 
 @numba.njit(**_JIT)
-def supersolution_growth(neighbours, weights, stay_probability, policy, steps,
-                         scale):  # pragma: no cover - compiled
+def supersolution_growth(neighbours, weights, stay_probability, policy, steps, scale,
+                         enough):  # pragma: no cover - compiled
     """The largest ``log z`` for which ``g = exp(scale * x)`` satisfies ``g >= z P_pi g``.
 
     ``x`` = ``steps``, the policy's expected steps, numbered as in ``policy_sweeps``
@@ -898,9 +898,11 @@ def supersolution_growth(neighbours, weights, stay_probability, policy, steps,
     from above: ``z^t g(X_t)`` is a supermartingale until the arrival. Per cell
     ``sum_s' P(s'|s) exp(scale (x(s') - x(s)))`` must be at most ``1 / z``; the drift of
     ``x`` is -1 a step, so on a route without dead ends this holds for ``log z`` close
-    to ``scale``. Returns ``-log`` of the largest per-cell sum (negative: no ``z > 1``).
+    to ``scale``. Returns ``-log`` of the largest per-cell sum (negative: no ``z > 1``),
+    or as soon as one cell shows it below ``enough`` (the least ``log z`` the caller can
+    use), that cell's: a scale that fails stops there.
     """
-    largest = 0.0
+    largest, limit = 0.0, np.exp(-enough)
     for cell in range(1, steps.shape[0]):
         move = policy[cell]
         here = steps[cell]
@@ -909,6 +911,8 @@ def supersolution_growth(neighbours, weights, stay_probability, policy, steps,
             total += weights[move, direction] * np.exp(
                 scale * (steps[neighbours[cell, direction]] - here))
         largest = max(largest, total)
+        if largest > limit:
+            break
     return -np.log(largest)
 
 

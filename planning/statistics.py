@@ -510,15 +510,17 @@ def _supersolution_bound(numbering: _Numbering, steps: int,
     tables = numbering.tables
     here = float(expected[position])
     best = (np.inf, 0.0, 0.0)
-    for scale in _SUPERSOLUTION_SCALES:
-        scale = min(scale, _TAIL_EXPONENT / max(here, 1.0))
+    target = np.log(ARRIVAL_TOLERANCE / 2)  # the log of the bound wanted at the origin
+    for scale in sorted({min(scale, _TAIL_EXPONENT / max(here, 1.0))
+                         for scale in _SUPERSOLUTION_SCALES}):  # capped: some coincide
+        enough = max((scale * here - target) / max(steps, 1), 0.0)  # the least log z
         log_growth = kernels.supersolution_growth(numbering.neighbours, tables.weights,
                                                   tables.stay_probability, numbering.moves,
-                                                  expected, scale)
+                                                  expected, scale, enough)
         if log_growth > 0:
             best = min(best, (scale * here - log_growth * steps, scale, log_growth))
     log_bound, scale, log_growth = best
-    if log_bound > np.log(ARRIVAL_TOLERANCE / 2):
+    if log_bound > target:
         return None, 0.0
     with np.errstate(over="ignore"):
         return np.exp(scale * expected), log_growth

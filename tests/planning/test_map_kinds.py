@@ -15,6 +15,7 @@ from navexplain.planning import (
     Objective,
     TransitionModel,
     arrival,
+    kernels,
     nominal_route,
     policy_values,
     route_statistics,
@@ -131,6 +132,28 @@ def test_the_expected_steps_bound_the_tail_after_the_statistics(kind):
     steps = 2 * (len(nominal_route(mdp, plan.policy)) - 1)
     fast, _ = checked_arrival(mdp, plan.policy, plan.values, steps)
     assert 0.0 < fast.error_bound <= ARRIVAL_TOLERANCE
+
+
+def test_a_supersolution_scale_never_claims_the_growth_it_was_told_is_enough():
+    # supersolution_growth returns the largest log z a scale allows; told the least one
+    # the caller can use, it may stop at the first cell that rules that out, with a value
+    # between the true one and that least one, and never claims more.
+    mdp = GridMDP(make_map("band", 45))
+    plan = solve(mdp, Objective.SHORTEST, kernel=True)
+    route_statistics(mdp, plan.policy, kernel=True, guide=plan.values,
+                     crowd_weight=plan.crowd_weight)
+    numbering = statistics._numbering(mdp, plan.policy, plan.values)
+    tables, steps = numbering.tables, statistics._memo_steps(numbering)
+
+    def growth(scale, enough):
+        return kernels.supersolution_growth(numbering.neighbours, tables.weights,
+                                            tables.stay_probability, numbering.moves, steps,
+                                            scale, enough)
+
+    for scale in (0.05, 0.4):
+        full = growth(scale, -np.inf)
+        assert growth(scale, full) == full  # enough: the whole pass, the same value
+        assert full <= growth(scale, full + 0.01) < full + 0.01
 
 
 @pytest.mark.parametrize(("rounds", "lagged_sweeps"), [(None, None), (1, 2), (3, 0)],
