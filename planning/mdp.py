@@ -319,6 +319,24 @@ class GridMDP:
             self._distances = distances
         return self._distances
 
+    def breadth_first_order(self) -> np.ndarray:
+        """The cells that reach the destination, by fewest moves to it (destination first).
+
+        The compiled search (the kernel path's sweep order); it also fills the cache of
+        ``distances_to_destination``, so a plan searches once, not once for the solver
+        and once for the statistics (40 ms at 1000x1000).
+        """
+        from navexplain.planning import kernels
+
+        distances = np.empty(self.num_cells, dtype=np.int64)
+        order = np.empty(self.num_cells, dtype=np.int64)
+        count = kernels.bfs_order(self.neighbours, self.free, self.destination, distances,
+                                  order)
+        if self._distances is None:
+            distances.flags.writeable = False
+            self._distances = distances
+        return order[:count]
+
 
 def _neighbour_table(free_mask: np.ndarray) -> np.ndarray:
     """``(num_cells, 4)`` cell reached by each move in ``MOVES`` order; self when blocked."""

@@ -272,18 +272,18 @@ def _kernel_iteration(mdp: GridMDP, weight: float,
     tables = slip_tables(model)
     progress = model.success_probability - model.probability(SlipKind.BACK)
     progress = progress if progress > 0 else 1.0
-    order = np.empty(mdp.num_cells, dtype=np.int64)
-    distances = np.empty(mdp.num_cells, dtype=np.int64)
-    count = kernels.bfs_order(mdp.neighbours, mdp.free, mdp.destination, distances, order)
     if not entry_cost.any():  # w = 0 or no crowds: Dijkstra's costs are these
+        order = mdp.breadth_first_order()
+        distances = mdp.distances_to_destination()
         values = np.where(distances >= 0, distances / progress, np.inf)
     else:
-        values = np.empty(mdp.num_cells)
+        distances = mdp.distances_to_destination()
+        order, values = np.empty(mdp.num_cells, dtype=np.int64), np.empty(mdp.num_cells)
         count = kernels.dijkstra_order(mdp.neighbours, mdp.free, mdp.destination,
                                        tables.weights, tables.stay_probability,
                                        1.0 + entry_cost, progress, values, order)
-    _reachable(mdp, np.isfinite(values))
-    order = order[:count]  # the destination first; its value stays 0
+        order = order[:count]
+    _reachable(mdp, np.isfinite(values))  # the destination first; its value stays 0
     numbered = _Numbered(mdp, order, entry_cost, START_ABOVE * values[order] + entry_cost[order])
     side = model.probability(SlipKind.LEFT)
     equal_split = (model.left_weight == model.right_weight == model.back_weight

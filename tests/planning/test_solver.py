@@ -306,3 +306,28 @@ def test_an_open_floor_with_many_ties_converges_to_the_residual_bound():
     value = plan.values[mdp.start]
     assert route_statistics(mdp, plan.policy).expected_steps == pytest.approx(
         value, abs=1e-10 * value * value)
+
+
+@pytest.mark.parametrize("objective", [Objective.SHORTEST, Objective.SAFEST])
+def test_a_plan_and_its_statistics_search_breadth_first_once(monkeypatch, objective):
+    # The solver's sweep order (shortest) or its windows' width (safest) and the
+    # statistics' windows all read the breadth-first distances of one search.
+    from navexplain.planning import kernels
+
+    searches = []
+    bfs_order = kernels.bfs_order
+
+    def spy(*arguments):
+        searches.append(arguments[2])
+        return bfs_order(*arguments)
+
+    mdp = GridMDP(make_map("random", 60, 4))  # the map's maker searches on its own MDPs
+    monkeypatch.setattr(kernels, "bfs_order", spy)
+    plan = solve(mdp, objective, kernel=True)
+    route_statistics(mdp, plan.policy, kernel=True, guide=plan.values,
+                     crowd_weight=plan.crowd_weight)
+    assert searches == [mdp.destination]
+    order = mdp.breadth_first_order()  # a second call searches again, for its order
+    distances = mdp.distances_to_destination()
+    assert (np.diff(distances[order]) >= 0).all() and order[0] == mdp.destination
+    assert order.size == np.count_nonzero(distances >= 0)
