@@ -175,7 +175,7 @@ def lagged_then_windowed(lagged, windowed, residual, tolerance: float, values: n
     ..., 2, 1e-5, 5e-11 (far from the fixed point windows crawl: this one stays lagged).
 
     ``lagged_first=False`` skips the lagged sweeps: the windows start at once (for the
-    solver on open floors without entry costs, see ``solver.windows_first``).
+    solver on open floors, see ``solver.windows_first``).
 
     ``values``: the array the sweeps update in place; where no lagged check improved on
     the start's residual, the windows start from the start's values (on a 2000x2000
