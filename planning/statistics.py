@@ -329,10 +329,7 @@ def _kernel_policy_values(mdp: GridMDP, policy: np.ndarray, entry_costs: Sequenc
     make progress, windowed ones to finish (``iteration.lagged_then_windowed``).
     Returns ``(num_cells, k)``.
     """
-    from navexplain.planning import kernels
-
     numbering = _numbering(mdp, policy, guide)
-    tables, neighbours = numbering.tables, numbering.neighbours
     cost = np.empty((numbering.order.size, len(entry_costs)))
     for column, entry_cost in enumerate(entry_costs):
         cost[:, column] = entry_cost[numbering.order]
@@ -340,6 +337,20 @@ def _kernel_policy_values(mdp: GridMDP, policy: np.ndarray, entry_costs: Sequenc
     for column, values in enumerate(start):
         if values is not None:
             after[1:, column] += values[numbering.order[1:]]  # x(D) = 0 stays
+    _converge(numbering, cost, after)
+    swept = np.full((after.shape[0] + 1, after.shape[1]), np.inf)  # inf: left out
+    np.subtract(after, cost, out=swept[:-1])
+    del after, cost  # before the copy in grid order: the peak of plan (128 MB at 2000x2000)
+    values = in_grid_order(swept, numbering.rank)
+    values[mdp.destination] = 0.0
+    return values
+
+
+def _converge(numbering: _Numbering, cost: np.ndarray, after: np.ndarray) -> None:
+    """The sweeps of ``_kernel_policy_values`` on ``after = x + cost`` (in place)."""
+    from navexplain.planning import kernels
+
+    tables, neighbours = numbering.tables, numbering.neighbours
     residuals = np.empty(cost.shape[1])
     largest = [1.0]  # the largest value at the last residual, at least 1
 
@@ -371,11 +382,6 @@ def _kernel_policy_values(mdp: GridMDP, policy: np.ndarray, entry_costs: Sequenc
 
     lagged_then_windowed(lagged, windowed, relative_residual, _KERNEL_RESIDUAL_TOLERANCE,
                          after, lambda: ROUND_OFF)
-    swept = np.full((after.shape[0] + 1, after.shape[1]), np.inf)  # inf: left out
-    np.subtract(after, cost, out=swept[:-1])
-    values = in_grid_order(swept, numbering.rank)
-    values[mdp.destination] = 0.0
-    return values
 
 
 def route_statistics(mdp: GridMDP, policy: np.ndarray, cell: int | None = None,
