@@ -724,27 +724,39 @@ def _coupling_tables(weights, stay_probability):  # pragma: no cover - compiled
 
 
 @numba.njit(**_JIT)
-def _policy_pass(neighbours, weights, coupled, inverse, entry_costs, after, codes, first,
-                 last):  # pragma: no cover - compiled
+def _policy_pass(neighbours, weights, stay_probability, coupled, inverse, entry_costs, after,
+                 codes, first, last, beyond, started):  # pragma: no cover - compiled
     """One forward pass of ``policy_sweeps`` over cells ``first .. last - 1``.
 
-    Returns the largest change.
+    A neighbour numbered ``beyond`` or later (the windows with ``lag_beyond``; the cell
+    count otherwise: none) enters as ``U(s) + (U(n) - started(s))``, ``started`` the
+    values before the pass, where the coupling stays within ``_MAX_LAGGED_COUPLING``
+    (see ``windowed_sweeps``' ``lag_beyond``). Returns the largest change.
     """
     costs = after.shape[1]
     change = 0.0
     for cell in range(first, last):
         code = codes[cell]
         move = code >> 4
-        shared, scale = coupled[code], inverse[code]
         t0, t1, t2, t3 = (neighbours[cell, 0], neighbours[cell, 1], neighbours[cell, 2],
                           neighbours[cell, 3])
+        lagged = code
+        if max(max(t0, t1), max(t2, t3)) >= beyond:  # about a tenth of a window's cells
+            lagged |= ((1 if t0 >= beyond else 0) | (2 if t1 >= beyond else 0)
+                       | (4 if t2 >= beyond else 0) | (8 if t3 >= beyond else 0))
+            if stay_probability + coupled[lagged] > _MAX_LAGGED_COUPLING:
+                lagged = code
+        shared, scale = coupled[code], inverse[lagged]
+        beyond_weight = coupled[lagged] - shared
         w0, w1, w2, w3 = (weights[move, 0], weights[move, 1], weights[move, 2],
                           weights[move, 3])
         for cost in range(costs):
             here = after[cell, cost]
-            value = scale * (entry_costs[cell, cost] + w0 * after[t0, cost]
-                             + w1 * after[t1, cost] + w2 * after[t2, cost]
-                             + w3 * after[t3, cost] - shared * here)
+            value = (entry_costs[cell, cost] + w0 * after[t0, cost] + w1 * after[t1, cost]
+                     + w2 * after[t2, cost] + w3 * after[t3, cost] - shared * here)
+            if lagged != code:  # read the values before the pass only where lagged
+                value -= beyond_weight * started[cell, cost]
+            value *= scale
             change = max(change, abs(value - here))
             after[cell, cost] = value
     return change
@@ -769,49 +781,10 @@ def policy_sweeps(neighbours, weights, stay_probability, entry_costs, after, cod
     """
     coupled, inverse = _coupling_tables(weights, stay_probability)
     for sweep in range(max_sweeps):
-        if _policy_pass(neighbours, weights, coupled, inverse, entry_costs, after, codes,
-                        1, after.shape[0]) < tolerance:
+        if _policy_pass(neighbours, weights, stay_probability, coupled, inverse, entry_costs,
+                        after, codes, 1, after.shape[0], after.shape[0], after[:0]) < tolerance:
             return sweep + 1
     return max_sweeps
-
-
-@numba.njit(**_JIT)
-def _lagged_window_pass(neighbours, weights, stay_probability, coupled, inverse, entry_costs,
-                        after, started, codes, first, last):  # pragma: no cover - compiled
-    """``_policy_pass`` over a window with the neighbours beyond it lagged.
-
-    A neighbour numbered ``last`` or later enters as ``U(s) + (U(n) - started(s))``,
-    ``started`` the values before the pass, where the coupling stays within
-    ``_MAX_LAGGED_COUPLING`` (see ``windowed_sweeps``' ``lag_beyond``). Returns the
-    largest change.
-    """
-    costs = after.shape[1]
-    change = 0.0
-    for cell in range(first, last):
-        code = codes[cell]
-        move = code >> 4
-        t0, t1, t2, t3 = (neighbours[cell, 0], neighbours[cell, 1], neighbours[cell, 2],
-                          neighbours[cell, 3])
-        lagged = code
-        if max(max(t0, t1), max(t2, t3)) >= last:  # about a tenth of the cells
-            lagged |= ((1 if t0 >= last else 0) | (2 if t1 >= last else 0)
-                       | (4 if t2 >= last else 0) | (8 if t3 >= last else 0))
-            if stay_probability + coupled[lagged] > _MAX_LAGGED_COUPLING:
-                lagged = code
-        shared, scale = coupled[code], inverse[lagged]
-        beyond_weight = coupled[lagged] - shared
-        w0, w1, w2, w3 = (weights[move, 0], weights[move, 1], weights[move, 2],
-                          weights[move, 3])
-        for cost in range(costs):
-            here = after[cell, cost]
-            value = (entry_costs[cell, cost] + w0 * after[t0, cost] + w1 * after[t1, cost]
-                     + w2 * after[t2, cost] + w3 * after[t3, cost] - shared * here)
-            if lagged != code:  # read the values before the pass only where lagged
-                value -= beyond_weight * started[cell, cost]
-            value *= scale
-            change = max(change, abs(value - here))
-            after[cell, cost] = value
-    return change
 
 
 @numba.njit(**_JIT)
@@ -823,8 +796,7 @@ def windowed_policy_sweeps(neighbours, weights, stay_probability, entry_costs, a
     ``codes`` from ``policy_couplings`` without ``lagged`` (only the blocked directions
     enter through ``U(s)``). Windows as in ``windowed_sweeps`` (and for the same reason:
     a plain sweep carries a wrong level of values outwards only a few levels at a time);
-    ``lag_beyond`` as there (``_lagged_window_pass``). Returns the number of cell
-    updates.
+    ``lag_beyond`` as there (``_policy_pass``). Returns the number of cell updates.
     """
     coupled, inverse = _coupling_tables(weights, stay_probability)
     started = np.empty((after.shape[0] if lag_beyond else 0, after.shape[1]))
@@ -835,14 +807,9 @@ def windowed_policy_sweeps(neighbours, weights, stay_probability, entry_costs, a
         first, last = bounds[window], bounds[window + 2]
         for _ in range(max_passes):
             updates += last - first
-            if lag_beyond:
-                change = _lagged_window_pass(neighbours, weights, stay_probability, coupled,
-                                             inverse, entry_costs, after, started, codes,
-                                             first, last)
-            else:
-                change = _policy_pass(neighbours, weights, coupled, inverse, entry_costs,
-                                      after, codes, first, last)
-            if change < tolerance:
+            if _policy_pass(neighbours, weights, stay_probability, coupled, inverse,
+                            entry_costs, after, codes, first, last,
+                            last if lag_beyond else after.shape[0], started) < tolerance:
                 break
     return updates
 

@@ -308,15 +308,11 @@ class GridMDP:
             from navexplain.planning.iteration import KERNEL_MIN_CELLS
 
             if self.num_cells >= KERNEL_MIN_CELLS:
-                from navexplain.planning import kernels
-
-                distances = np.empty(self.num_cells, dtype=np.int64)
-                kernels.bfs_order(self.neighbours, self.free, self.destination, distances,
-                                  np.empty(self.num_cells, dtype=np.int64))
+                self.breadth_first_order()  # fills the cache
             else:
                 distances = _bfs_distances(self.neighbours, self.free, self.destination)
-            distances.flags.writeable = False
-            self._distances = distances
+                distances.flags.writeable = False
+                self._distances = distances
         return self._distances
 
     def breadth_first_order(self) -> np.ndarray:

@@ -264,7 +264,7 @@ def _kernel_iteration(mdp: GridMDP, weight: float,
     ``p_intended - p_back`` where no cell costs anything to enter (``w = 0`` or no
     crowds); otherwise the costs of the relaxed problem of
     ``kernels.dijkstra_order`` (expected one-step costs, no slips astray), which are
-    the same there but need a heap. Starting values: those costs times
+    the same there but need a priority queue. Starting values: those costs times
     ``START_ABOVE`` (see there).
     """
     from navexplain.planning import kernels
@@ -379,11 +379,17 @@ class _Numbered:
 
         self.rank = np.full(mdp.num_cells, -1, dtype=np.int32)
         self.rank[order] = np.arange(order.size, dtype=np.int32)
-        self.order, self.after, self.bounds = order, after, bounds
+        self.order, self.after = order, after
         self.neighbours = np.empty((order.size, 4), dtype=np.int32)
         kernels.renumbered_neighbours(mdp.neighbours, order, self.rank, self.neighbours)
         self.cost = entry_cost[order]
-        self.lag_beyond = bounds is not None and reaches_beyond_windows(self.neighbours, bounds)
+        self.bounds, self.lag_beyond = None, False
+        if bounds is not None:
+            self._window(bounds)
+
+    def _window(self, bounds: np.ndarray) -> None:
+        """Set the windows, and whether they lag the neighbours beyond them."""
+        self.bounds, self.lag_beyond = bounds, reaches_beyond_windows(self.neighbours, bounds)
 
     def renumbered(self, mdp: GridMDP, entry_cost: np.ndarray, width: float) -> _Numbered:
         """The same cells numbered by their current values (destination first).
@@ -395,7 +401,7 @@ class _Numbered:
         values = self.after - self.cost
         bounds = window_bounds(values.size, width)
         if (values[2:] >= values[1:-1]).all():
-            self.bounds, self.lag_beyond = bounds, reaches_beyond_windows(self.neighbours, bounds)
+            self._window(bounds)
             return self
         ranked = np.concatenate(([0], 1 + np.argsort(values[1:], kind="stable")))
         return _Numbered(mdp, self.order[ranked], entry_cost, self.after[ranked], bounds)

@@ -572,6 +572,8 @@ def _generating_bound(numbering: _Numbering, steps: int,
                 kernels.policy_sweeps(numbering.neighbours, weights, stay, no_cost, values,
                                       numbering.lagged, 0.0, _GENERATING_LAGGED_SWEEPS)
             else:
+                # Not lagged beyond the windows: 13 rounds instead of 14 on the band's
+                # safest route at 1000x1000, each slower.
                 kernels.windowed_policy_sweeps(numbering.neighbours, weights, stay, no_cost,
                                                values, numbering.plain, numbering.bounds,
                                                0.0, _GENERATING_PASSES, False)
