@@ -21,6 +21,7 @@ __all__ = [
     "LAGGED_PATIENCE",
     "LAGGED_SWEEPS_PER_CHECK",
     "MAX_WINDOWED_PASSES",
+    "OPEN_FLOOR_EDGES",
     "ROUND_OFF",
     "WINDOWED_BELOW",
     "WINDOW_LEVELS",
@@ -33,6 +34,7 @@ __all__ = [
     "slip_tables",
     "use_kernel",
     "window_bounds",
+    "windows_first",
 ]
 
 #: Maps with at least this many cells use the compiled kernels (Numba); smaller maps
@@ -70,6 +72,13 @@ WINDOW_LEVELS, WINDOW_PASSES = 16, 30
 #: The most passes of windowed sweeps (a bound on a run that round-off or a cycle
 #: keeps from the tolerance; the benchmark's 1000x1000 cases took at most 30).
 MAX_WINDOWED_PASSES = 1000
+#: ``windows_first``: a map counts as an open floor where its irregular cells (a blocked
+#: direction, or neighbours that cost differently to enter) number at most this many
+#: times its side, the square root of its cells: they lie along a few lines (the map's
+#: edges: 4; the band map's edges and crowd: 6), not scattered over the floor (1 % of
+#: the cells crowded or obstacles: 35 at 700x700, where lagged sweeps took 84-87 sweeps
+#: against 93-134 windowed sweeps' worth from the start).
+OPEN_FLOOR_EDGES = 16
 #: Round-off in units of the largest value: the residual below which the iteration
 #: may stop short of the tolerance when it no longer falls (64 ulps).
 ROUND_OFF = 64 * np.finfo(np.float64).eps
@@ -135,6 +144,41 @@ def reaches_beyond_windows(neighbours: np.ndarray, bounds: np.ndarray) -> bool:
     return bool((ahead > length).any())
 
 
+def windows_first(neighbours: np.ndarray, entry_cost: np.ndarray) -> bool:
+    """Whether the windowed sweeps should start at once, without lagged sweeps first.
+
+    Yes on open floors: where the irregular cells, those with a blocked direction or
+    with neighbours that differ in what they cost to enter, are at most
+    ``OPEN_FLOOR_EDGES`` times the map's side. There moves tie exactly or
+    nearly, and the lagged sweeps cycle a little off the fixed point before they give
+    way (16-32 sweeps on a 1000x1000 open floor, 0.4 s of a 1.4 s solve; on the band
+    map, safest, 96 sweeps stalled at a residual of 10-20, where windows from the start
+    took 141 sweeps' worth in all against 96 + 78), while the windows take their fast
+    path in nearly every cell. Elsewhere the lagged sweeps come first: among scattered
+    crowds windows from the start crawl (700x700 maps, safest, 1 %, 3 %, 10 % and 30 %
+    of the cells crowded: 134, 182, 330 and 419 windowed sweeps' worth against 87, 64,
+    55 and 64 lagged ones), and between obstacles the lagged sweeps converge alone (20 %
+    obstacles: 45 sweeps). The policy evaluations follow the same rule: on the band map
+    their lagged sweeps amplify the error of the expected crowded entries started from
+    0 (relative residual 6.5e-5, 4e-4, 0.15 on the safest route at 1000x1000: 0.45 s
+    lost before the windows start from the start again). ``neighbours`` and
+    ``entry_cost``: in sweep order (a blocked direction is the cell itself).
+    """
+    count = neighbours.shape[0]
+    most = OPEN_FLOOR_EDGES * np.sqrt(count)  # irregular cells
+    cells, columns = np.arange(count, dtype=neighbours.dtype), neighbours.T
+    regular = columns[0] != cells
+    for column in columns[1:]:
+        regular &= column != cells
+    if count - np.count_nonzero(regular) > most:  # obstacles: no need to look at costs
+        return False
+    if entry_cost.any():
+        first = entry_cost[columns[0]]
+        for column in columns[1:]:
+            regular &= entry_cost[column] == first
+    return bool(count - np.count_nonzero(regular) <= most)
+
+
 def level_width(distances: np.ndarray) -> float:
     """Mean cells per breadth-first level, from the distances (-1 where unreachable)."""
     reached = distances[distances >= 0]
@@ -175,7 +219,7 @@ def lagged_then_windowed(lagged, windowed, residual, tolerance: float, values: n
     ..., 2, 1e-5, 5e-11 (far from the fixed point windows crawl: this one stays lagged).
 
     ``lagged_first=False`` skips the lagged sweeps: the windows start at once (for the
-    solver on open floors, see ``solver.windows_first``).
+    solver on open floors, see ``windows_first``).
 
     ``values``: the array the sweeps update in place; where no lagged check improved on
     the start's residual, the windows start from the start's values (on a 2000x2000
@@ -193,8 +237,9 @@ def lagged_then_windowed(lagged, windowed, residual, tolerance: float, values: n
     """
     reached = start = residual()
     smallest, stalled, slow = np.inf, 0, 0  # smallest: of the checks, not the start
-    started = values.copy() if lagged_first and reached > tolerance else values
-    while lagged_first and reached > tolerance:
+    swept_lagged = lagged_first and reached > tolerance
+    started = values.copy() if swept_lagged else values
+    while swept_lagged and reached > tolerance:
         lagged(tolerance / 2, LAGGED_SWEEPS_PER_CHECK)
         current = residual()
         near = min(smallest, current) <= WINDOWED_BELOW
@@ -203,7 +248,7 @@ def lagged_then_windowed(lagged, windowed, residual, tolerance: float, values: n
         reached, smallest = current, min(smallest, current)
         if stalled >= LAGGED_PATIENCE or slow >= 2 or current > LAGGED_BLOWUP * start:
             break
-    if start < smallest:  # no check improved on the start: start again from it
+    if swept_lagged and start < smallest:  # no check improved on the start: start again
         values[...] = started
         reached = residual()  # the start's again, and what the callers read with it
     del started

@@ -52,6 +52,7 @@ __all__ = [
     "reach_within",
     "renumbered_neighbours",
     "supersolution_growth",
+    "symmetric_policy_sweeps",
     "windowed_policy_sweeps",
     "windowed_sweeps",
 ]
@@ -725,8 +726,9 @@ def _coupling_tables(weights, stay_probability):  # pragma: no cover - compiled
 
 @numba.njit(**_JIT)
 def _policy_pass(neighbours, weights, stay_probability, coupled, inverse, entry_costs, after,
-                 codes, first, last, beyond, started):  # pragma: no cover - compiled
-    """One forward pass of ``policy_sweeps`` over cells ``first .. last - 1``.
+                 codes, first, last, beyond, started,
+                 backward):  # pragma: no cover - compiled
+    """One pass of ``policy_sweeps`` over cells ``first .. last - 1``, forward unless ``backward``.
 
     A neighbour numbered ``beyond`` or later (the windows with ``lag_beyond``; the cell
     count otherwise: none) enters as ``U(s) + (U(n) - started(s))``, ``started`` the
@@ -735,7 +737,8 @@ def _policy_pass(neighbours, weights, stay_probability, coupled, inverse, entry_
     """
     costs = after.shape[1]
     change = 0.0
-    for cell in range(first, last):
+    for index in range(first, last):
+        cell = first + last - 1 - index if backward else index
         code = codes[cell]
         move = code >> 4
         t0, t1, t2, t3 = (neighbours[cell, 0], neighbours[cell, 1], neighbours[cell, 2],
@@ -782,9 +785,32 @@ def policy_sweeps(neighbours, weights, stay_probability, entry_costs, after, cod
     coupled, inverse = _coupling_tables(weights, stay_probability)
     for sweep in range(max_sweeps):
         if _policy_pass(neighbours, weights, stay_probability, coupled, inverse, entry_costs,
-                        after, codes, 1, after.shape[0], after.shape[0], after[:0]) < tolerance:
+                        after, codes, 1, after.shape[0], after.shape[0], after[:0],
+                        False) < tolerance:
             return sweep + 1
     return max_sweeps
+
+
+@numba.njit(**_JIT)
+def symmetric_policy_sweeps(neighbours, weights, stay_probability, entry_costs, after, codes,
+                            rounds):  # pragma: no cover - compiled
+    """``rounds`` times a plain forward and a plain backward sweep of ``policy_sweeps``' equations.
+
+    ``codes`` from ``policy_couplings`` without ``lagged``. A forward sweep carries values
+    out along the policy's routes, each cell after the cells its move leads to; a
+    backward sweep carries them the other way, from cells late in the order to the
+    cells before them. That way is the one that matters where a cell's value hangs on a
+    rare slip towards much larger values: the tail bound's ``E[z^T]`` beside a
+    watershed (on the band map's safest route, cells at the crowd's lower side whose
+    slip north leads the long way round: ``h`` there is ``e^100`` times its first
+    guess, and forward sweeps, lagged or windowed, moved that one row a pass).
+    """
+    coupled, inverse = _coupling_tables(weights, stay_probability)
+    count = after.shape[0]
+    for _ in range(rounds):
+        for backward in (False, True):
+            _policy_pass(neighbours, weights, stay_probability, coupled, inverse, entry_costs,
+                         after, codes, 1, count, count, after[:0], backward)
 
 
 @numba.njit(**_JIT)
@@ -809,7 +835,7 @@ def windowed_policy_sweeps(neighbours, weights, stay_probability, entry_costs, a
             updates += last - first
             if _policy_pass(neighbours, weights, stay_probability, coupled, inverse,
                             entry_costs, after, codes, first, last,
-                            last if lag_beyond else after.shape[0], started) < tolerance:
+                            last if lag_beyond else after.shape[0], started, False) < tolerance:
                 break
     return updates
 

@@ -59,12 +59,13 @@ from navexplain.planning.iteration import (
     slip_tables,
     use_kernel,
     window_bounds,
+    windows_first,
 )
 from navexplain.planning.mdp import Action, GridMDP, Objective, SlipKind
 from navexplain.planning.statistics import RouteStep, format_route, nominal_route, policy_values
 
-__all__ = ["GREEDY_TIE_TOLERANCE", "OPEN_FLOOR_EDGES", "RESIDUAL_TOLERANCE", "START_ABOVE",
-           "TIE_TOLERANCE", "Plan", "evaluate_policy", "solve", "windows_first"]
+__all__ = ["GREEDY_TIE_TOLERANCE", "RESIDUAL_TOLERANCE", "START_ABOVE", "TIE_TOLERANCE", "Plan",
+           "evaluate_policy", "solve"]
 
 #: Relative tolerance under which two move costs count as tied when compared by callers.
 TIE_TOLERANCE = 1e-9
@@ -83,13 +84,6 @@ RESIDUAL_TOLERANCE = 1e-10
 #: the minimum takes the updated one: 63 sweeps; shortest 45 either way, a maze 16, open
 #: floors' windows as many. 1.3 to 2 made no difference there; 1 is the old start.
 START_ABOVE = 1.5
-#: ``windows_first``: a map counts as an open floor where its irregular cells (a blocked
-#: direction, or neighbours that cost differently to enter) number at most this many
-#: times its side, the square root of its cells: they lie along a few lines (the map's
-#: edges: 4; the band map's edges and crowd: 6), not scattered over the floor (1 % of
-#: the cells crowded or obstacles: 35 at 700x700, where lagged sweeps took 84-87 sweeps
-#: against 93-134 windowed sweeps' worth from the start).
-OPEN_FLOOR_EDGES = 16
 _NO_ACTION = -1
 
 
@@ -327,38 +321,6 @@ def _kernel_iteration(mdp: GridMDP, weight: float,
     q_values[mdp.destination] = 0.0
     values = in_grid_order(np.append(numbered.after - numbered.cost, np.inf), numbered.rank)
     return values, q_values, float(residual)
-
-
-def windows_first(neighbours: np.ndarray, entry_cost: np.ndarray) -> bool:
-    """Whether the windowed sweeps should start at once, without lagged sweeps first.
-
-    Yes on open floors: where the irregular cells, those with a blocked direction or
-    with neighbours that differ in what they cost to enter, are at most
-    ``OPEN_FLOOR_EDGES`` times the map's side. There moves tie exactly or
-    nearly, and the lagged sweeps cycle a little off the fixed point before they give
-    way (16-32 sweeps on a 1000x1000 open floor, 0.4 s of a 1.4 s solve; on the band
-    map, safest, 96 sweeps stalled at a residual of 10-20, where windows from the start
-    took 141 sweeps' worth in all against 96 + 78), while the windows take their fast
-    path in nearly every cell. Elsewhere the lagged sweeps come first: among scattered
-    crowds windows from the start crawl (700x700 maps, safest, 1 %, 3 %, 10 % and 30 %
-    of the cells crowded: 134, 182, 330 and 419 windowed sweeps' worth against 87, 64,
-    55 and 64 lagged ones), and between obstacles the lagged sweeps converge alone (20 %
-    obstacles: 45 sweeps). ``neighbours`` and ``entry_cost``: in sweep order (a blocked
-    direction is the cell itself).
-    """
-    count = neighbours.shape[0]
-    most = OPEN_FLOOR_EDGES * np.sqrt(count)  # irregular cells
-    cells, columns = np.arange(count, dtype=neighbours.dtype), neighbours.T
-    regular = columns[0] != cells
-    for column in columns[1:]:
-        regular &= column != cells
-    if count - np.count_nonzero(regular) > most:  # obstacles: no need to look at costs
-        return False
-    if entry_cost.any():
-        first = entry_cost[columns[0]]
-        for column in columns[1:]:
-            regular &= entry_cost[column] == first
-    return bool(count - np.count_nonzero(regular) <= most)
 
 
 class _Numbered:

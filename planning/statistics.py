@@ -32,6 +32,7 @@ from navexplain.planning.iteration import (
     slip_tables,
     use_kernel,
     window_bounds,
+    windows_first,
 )
 from navexplain.planning.mdp import Action, GridMDP
 
@@ -245,7 +246,9 @@ class _Numbering(NamedTuple):
     ``lagged`` and ``plain`` their ``kernels.policy_couplings`` codes for the lagged
     and the windowed sweeps; ``bounds`` the windows of
     ``kernels.windowed_policy_sweeps`` over that order, and ``lag_beyond`` whether they
-    lag the neighbours beyond them (``iteration.reaches_beyond_windows``).
+    lag the neighbours beyond them (``iteration.reaches_beyond_windows``);
+    ``windows_first`` whether the windows start at once (``iteration.windows_first``,
+    by where the map is crowded).
     """
 
     order: np.ndarray
@@ -257,6 +260,7 @@ class _Numbering(NamedTuple):
     tables: SlipTables
     bounds: np.ndarray
     lag_beyond: bool
+    windows_first: bool
 
 
 #: The last numbering made, by its inputs' key, and the expected steps evaluated on
@@ -310,7 +314,8 @@ def _new_numbering(mdp: GridMDP, policy: np.ndarray,
                                  lag, codes)
     bounds = window_bounds(order.size, level_width(mdp.distances_to_destination()))
     return _Numbering(order, rank, neighbours, moves, lagged, plain, tables, bounds,
-                      reaches_beyond_windows(neighbours, bounds))
+                      reaches_beyond_windows(neighbours, bounds),
+                      windows_first(neighbours, mdp.crowded[order]))
 
 
 def _kernel_policy_values(mdp: GridMDP, policy: np.ndarray, entry_costs: Sequence[np.ndarray],
@@ -381,7 +386,7 @@ def _converge(numbering: _Numbering, cost: np.ndarray, after: np.ndarray) -> Non
         return float(residuals.max()) / scale()
 
     lagged_then_windowed(lagged, windowed, relative_residual, _KERNEL_RESIDUAL_TOLERANCE,
-                         after, lambda: ROUND_OFF)
+                         after, lambda: ROUND_OFF, lagged_first=not numbering.windows_first)
 
 
 def route_statistics(mdp: GridMDP, policy: np.ndarray, cell: int | None = None,
@@ -395,7 +400,10 @@ def route_statistics(mdp: GridMDP, policy: np.ndarray, cell: int | None = None,
     weight), the pass evaluates the total cost ``E[steps] + w E[crowded]`` from them
     and ``E[crowded]`` from 0, and ``E[steps]`` is their difference: the total starts at
     its fixed point to the plan's error bound, so the two agree to that bound (from 0,
-    the slow sweeps of a long maze left 2.7e-10 between them at 1000x1000).
+    the slow sweeps of a long maze left 2.7e-10 between them at 1000x1000). The pass
+    evaluates ``w E[crowded]``, so that E[crowded] converges to ``w`` times the total's
+    absolute precision, which the difference needs (at the total's own, E[steps] of
+    the band's safest route at 400x400 was 6e-10 off, relative, and E[crowded] 8e-7).
     """
     cell = mdp.start if cell is None else int(cell)
     if use_kernel(mdp, kernel):
@@ -403,9 +411,10 @@ def route_statistics(mdp: GridMDP, policy: np.ndarray, cell: int | None = None,
         start = ()
         if guide is not None and crowd_weight is not None:
             start = (np.where(np.isfinite(guide), guide, 0.0), None)
-        both = _kernel_policy_values(mdp, policy, [1.0 + weight * mdp.crowded, mdp.crowded],
-                                     guide, start)
-        total, crowded = both[:, 0], both[:, 1]
+        scale = max(1.0, weight)  # w E[crowded]: the precision that E[steps] needs
+        both = _kernel_policy_values(mdp, policy, [1.0 + weight * mdp.crowded,
+                                                   scale * mdp.crowded], guide, start)
+        total, crowded = both[:, 0], both[:, 1] / scale
         proper = np.isfinite(total)
         steps = total.copy()  # inf where the policy is not proper
         steps[proper] -= weight * crowded[proper]
@@ -564,13 +573,16 @@ def _generating_bound(numbering: _Numbering, steps: int,
     here = _position(numbering, origin)
     if here is None:
         return None, 0.0
-    valid, lagged, last = np.nan, True, np.inf
+    valid, lagged, last = np.nan, not numbering.windows_first, np.inf
     weights, stay = tables.weights * growth, tables.stay_probability * growth
     with np.errstate(over="ignore", invalid="ignore"):
         for _ in range(_GENERATING_ROUNDS):
             if lagged:
                 kernels.policy_sweeps(numbering.neighbours, weights, stay, no_cost, values,
                                       numbering.lagged, 0.0, _GENERATING_LAGGED_SWEEPS)
+            elif numbering.windows_first:
+                kernels.symmetric_policy_sweeps(numbering.neighbours, weights, stay, no_cost,
+                                                values, numbering.plain, 1)
             else:
                 # Not lagged beyond the windows: 13 rounds instead of 14 on the band's
                 # safest route at 1000x1000, each slower.

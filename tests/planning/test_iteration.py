@@ -46,6 +46,7 @@ class Script:
         self.residuals = list(residuals)
         self.calls: list[str] = []
         self.values = np.zeros(1)  # each lagged check adds 1, each windowed pass 100
+        self.checks = 0
 
     def lagged(self, change_tolerance: float, max_sweeps: int) -> None:
         assert max_sweeps == LAGGED_SWEEPS_PER_CHECK
@@ -58,17 +59,29 @@ class Script:
         self.values += 100
 
     def residual(self) -> float:
+        self.checks += 1
         return self.residuals.pop(0) if len(self.residuals) > 1 else self.residuals[0]
 
-    def run(self, tolerance: float = 1e-10, round_off: float = 0.0) -> float:
+    def run(self, tolerance: float = 1e-10, round_off: float = 0.0,
+            lagged_first: bool = True) -> float:
         return lagged_then_windowed(self.lagged, self.windowed, self.residual, tolerance,
-                                    self.values, lambda: round_off)
+                                    self.values, lambda: round_off,
+                                    lagged_first=lagged_first)
 
 
 def test_a_start_within_the_tolerance_sweeps_nothing():
     script = Script(1e-11)
     assert script.run() == 1e-11
     assert script.calls == []
+
+
+def test_windows_first_check_the_start_once():
+    # Without lagged sweeps there is nothing to go back from: one check of the start,
+    # then one a windowed pass (a second check of the start cost 10-20 ms at 1000x1000).
+    script = Script(1e-4, 1e-7, 1e-11)
+    assert script.run(lagged_first=False) == 1e-11
+    assert script.calls == ["windowed"] * 2
+    assert script.checks == 3
 
 
 def test_lagged_sweeps_that_converge_finish_alone():
@@ -253,16 +266,8 @@ def _scattered_crowds(size: int, share: float) -> GridMap:
     return GridMap(kinds, name="scattered-crowds")
 
 
-@pytest.mark.parametrize(("grid_map", "objective", "windows_at_once"), [
-    (make_map("open", 120), Objective.SHORTEST, True),
-    (make_map("band", 120), Objective.SHORTEST, True),  # crowds cost nothing to shortest
-    (make_map("band", 120), Objective.SAFEST, True),  # one crowd: its edges are lines
-    (_scattered_crowds(120, 0.1), Objective.SAFEST, False),
-    (_scattered_crowds(120, 0.1), Objective.SHORTEST, True),
-    (make_map("random", 120), Objective.SHORTEST, False),
-], ids=["open", "band-shortest", "band-safest", "crowds-safest", "crowds-shortest", "random"])
-def test_windows_start_at_once_only_on_open_floors(monkeypatch, grid_map, objective,
-                                                   windows_at_once):
+def _spy_on(monkeypatch, *names: str) -> list[str]:
+    """The names of the kernels ``names`` in the order they are called from now on."""
     calls = []
 
     def spied(name):
@@ -273,8 +278,22 @@ def test_windows_start_at_once_only_on_open_floors(monkeypatch, grid_map, object
             return kernel(*arguments)
         return spy
 
-    for name in ("equal_split_sweeps", "windowed_sweeps"):
+    for name in names:
         monkeypatch.setattr(kernels, name, spied(name))
+    return calls
+
+
+@pytest.mark.parametrize(("grid_map", "objective", "windows_at_once"), [
+    (make_map("open", 120), Objective.SHORTEST, True),
+    (make_map("band", 120), Objective.SHORTEST, True),  # crowds cost nothing to shortest
+    (make_map("band", 120), Objective.SAFEST, True),  # one crowd: its edges are lines
+    (_scattered_crowds(120, 0.1), Objective.SAFEST, False),
+    (_scattered_crowds(120, 0.1), Objective.SHORTEST, True),
+    (make_map("random", 120), Objective.SHORTEST, False),
+], ids=["open", "band-shortest", "band-safest", "crowds-safest", "crowds-shortest", "random"])
+def test_windows_start_at_once_only_on_open_floors(monkeypatch, grid_map, objective,
+                                                   windows_at_once):
+    calls = _spy_on(monkeypatch, "equal_split_sweeps", "windowed_sweeps")
     mdp = GridMDP(grid_map)
     plan = solve(mdp, objective, kernel=True)
     assert (calls[:1] == ["windowed_sweeps"]) == windows_at_once, calls
@@ -282,6 +301,24 @@ def test_windows_start_at_once_only_on_open_floors(monkeypatch, grid_map, object
     reference = solve(mdp, objective, kernel=False)
     finite = np.isfinite(reference.values)
     assert plan.values[finite] == pytest.approx(reference.values[finite], rel=1e-9)
+
+
+@pytest.mark.parametrize(("kind", "windows_at_once"), [("band", True), ("random", False)])
+def test_the_statistics_start_with_windows_on_open_floors(monkeypatch, kind,
+                                                          windows_at_once):
+    # The rule of the solver (iteration.windows_first), by where the map is crowded: on
+    # the band map the lagged policy sweeps amplify the error of E[crowded] from 0
+    # (relative residual 6.5e-5, 4e-4, 0.15 on the safest route at 1000x1000: 0.45 s
+    # lost before the windows start again); between obstacles they converge alone.
+    mdp = GridMDP(make_map(kind, 120))
+    plan = solve(mdp, Objective.SAFEST, kernel=True)
+    calls = _spy_on(monkeypatch, "policy_sweeps", "windowed_policy_sweeps")
+    swept = route_statistics(mdp, plan.policy, kernel=True, guide=plan.values,
+                             crowd_weight=plan.crowd_weight)
+    assert calls and (calls[0] == "windowed_policy_sweeps") == windows_at_once, calls
+    assert ("policy_sweeps" not in calls) == windows_at_once
+    cost = swept.expected_steps + plan.crowd_weight * swept.expected_crowded
+    assert cost == pytest.approx(plan.values[mdp.start], rel=2 * plan.error_bound)
 
 
 def _windowed_work(monkeypatch, name: str, lag_beyond: bool | None) -> list[int]:

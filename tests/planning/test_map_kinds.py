@@ -89,6 +89,42 @@ def test_exact_ties_on_an_open_floor_go_to_the_first_move(kernel):
     assert not np.any((plan.policy == Action.NORTH) | (plan.policy == Action.WEST))
 
 
+def _exact_policy_values(mdp, policy, entry_cost):
+    """``x = P_pi (c + x)`` solved by a sparse LU (SciPy): exact to round-off."""
+    sparse = pytest.importorskip("scipy.sparse")
+    sparse_solve = pytest.importorskip("scipy.sparse.linalg").spsolve
+    cells = np.flatnonzero((policy >= 0) & (policy != Action.STOP))
+    number = np.full(mdp.num_cells, -1)
+    number[cells] = np.arange(cells.size)
+    moves = np.clip(policy[cells].astype(np.int64), 0, 3)
+    matrix, step_cost = sparse.identity(cells.size, format="csr"), np.zeros(cells.size)
+    for targets, probability in mdp.slip_targets():
+        reached = targets[cells, moves]
+        step_cost += probability * entry_cost[reached]
+        inside = number[reached] >= 0
+        matrix = matrix - sparse.csr_matrix(
+            (np.full(np.count_nonzero(inside), probability),
+             (np.flatnonzero(inside), number[reached[inside]])), shape=matrix.shape)
+    values = np.zeros(mdp.num_cells)
+    values[cells] = sparse_solve(matrix.tocsc(), step_cost)
+    return values
+
+
+def test_the_safest_statistics_are_exact_beside_a_crowd():
+    # E[steps] is the total cost less w E[crowded] (w = 100): E[crowded] must converge
+    # to w times the total's absolute precision. At the total's own (before), E[steps]
+    # of the band's safest route at 100x100 was 6e-11 off, relative, and E[crowded]
+    # 3e-8; now 1e-13 and 7e-11.
+    mdp = GridMDP(make_map("band", 100))
+    plan = solve(mdp, Objective.SAFEST, kernel=True)
+    statistics = route_statistics(mdp, plan.policy, kernel=True, guide=plan.values,
+                                  crowd_weight=plan.crowd_weight)
+    steps = _exact_policy_values(mdp, plan.policy, np.ones(mdp.num_cells))[mdp.start]
+    crowded = _exact_policy_values(mdp, plan.policy, mdp.crowded)[mdp.start]
+    assert statistics.expected_steps == pytest.approx(steps, rel=1e-12)
+    assert statistics.expected_crowded == pytest.approx(crowded, rel=1e-9)
+
+
 def checked_arrival(mdp, policy, values, steps):
     """The compiled arrival (guided by ``values``) and the full propagation's, checked to
     agree within the compiled one's error bound."""
@@ -167,8 +203,9 @@ def test_the_solved_tail_bound_is_a_supersolution(plans, kind, rounds, lagged_sw
     # with NumPy's own backup, and the arrival must match the full propagation. At this
     # size the rounds converge to round-off; stopped after one round of two lagged
     # sweeps, or after two empty lagged rounds (no change: the windows take over) and
-    # one windowed round of three passes, they leave a residual that only the lowered
-    # z' covers.
+    # one windowed round of three passes (random; the band's rounds sweep forward and
+    # backward from the start, iteration.windows_first), they leave a residual that
+    # only the lowered z' covers.
     if rounds is not None:
         monkeypatch.setattr(statistics, "_GENERATING_ROUNDS", rounds)
         monkeypatch.setattr(statistics, "_GENERATING_LAGGED_SWEEPS", lagged_sweeps)
@@ -192,6 +229,45 @@ def test_the_solved_tail_bound_is_a_supersolution(plans, kind, rounds, lagged_sw
                  for targets, probability in mdp.slip_targets())
     assert np.all(np.exp(log_growth) * backed <= h[cells] * (1 + 1e-12))
     checked_arrival(mdp, compiled.policy, compiled.values, steps)
+
+
+def test_the_tail_bound_sweeps_both_ways_beside_a_watershed(monkeypatch):
+    # On the band map's safest route E[z^T] at the crowd's lower side hangs on a rare
+    # slip north, into cells whose way round is long: there it is e^100 times its first
+    # guess exp(a E[steps]), and forward sweeps (lagged or windowed) carried that one
+    # row a pass. Rounds of a forward and a backward sweep reach the bound the origin
+    # needs in a seventh of the windowed rounds' cell updates at 400x400 (1000x1000:
+    # 0.4 s against 1.5 s). That the bound holds is test_the_solved_tail_bound_is_a_
+    # supersolution's (the band at 29x29 takes the same rounds).
+    mdp = GridMDP(make_map("band", 400))
+    plan = solve(mdp, Objective.SAFEST, kernel=True)
+    route_statistics(mdp, plan.policy, kernel=True, guide=plan.values,
+                     crowd_weight=plan.crowd_weight)
+    steps = 2 * (len(nominal_route(mdp, plan.policy)) - 1)
+    numbering = statistics._numbering(mdp, plan.policy, plan.values)
+    assert numbering.windows_first
+    assert statistics._supersolution_bound(numbering, steps, mdp.start)[0] is None
+    symmetric, windowed = kernels.symmetric_policy_sweeps, kernels.windowed_policy_sweeps
+    work = {}
+    for windows in (False, True):
+        updates = []
+
+        def rounds(neighbours, weights, stay, costs, values, codes, count, windows=windows,
+                   updates=updates):
+            if windows:  # what the rounds were: windows, six passes each
+                updates.append(windowed(neighbours, weights, stay, costs, values, codes,
+                                        numbering.bounds, 0.0, statistics._GENERATING_PASSES,
+                                        False))
+            else:
+                updates.append(2 * count * (values.shape[0] - 1))
+                symmetric(neighbours, weights, stay, costs, values, codes, count)
+
+        monkeypatch.setattr(kernels, "symmetric_policy_sweeps", rounds)
+        bound, log_growth = statistics._generating_bound(numbering, steps, mdp.start)
+        origin = numbering.rank[mdp.start]
+        assert np.log(bound[origin]) - log_growth * steps <= np.log(ARRIVAL_TOLERANCE / 2)
+        work[windows] = sum(updates)
+    assert 0 < work[False] <= work[True] / 4, work
 
 
 @KIND
