@@ -137,11 +137,9 @@ def reaches_beyond_windows(neighbours: np.ndarray, bounds: np.ndarray) -> bool:
     with unit costs neighbours differ by a level or two and none does (measured on the
     benchmark's maps, shortest objective: none; safest: 0 to 4 % of the cells).
     """
-    length = int(bounds[min(2, bounds.size - 1)] - bounds[0])
-    columns = neighbours.T  # column by column: a reduction along rows of 4 is slow
-    ahead = np.maximum(np.maximum(columns[0], columns[1]), np.maximum(columns[2], columns[3]))
-    ahead -= np.arange(neighbours.shape[0], dtype=neighbours.dtype)
-    return bool((ahead > length).any())
+    from navexplain.planning import kernels
+
+    return kernels.numbered_beyond(neighbours, int(bounds[min(2, bounds.size - 1)] - bounds[0]))
 
 
 def windows_first(neighbours: np.ndarray, entry_cost: np.ndarray) -> bool:
@@ -164,25 +162,18 @@ def windows_first(neighbours: np.ndarray, entry_cost: np.ndarray) -> bool:
     lost before the windows start from the start again). ``neighbours`` and
     ``entry_cost``: in sweep order (a blocked direction is the cell itself).
     """
-    count = neighbours.shape[0]
-    most = OPEN_FLOOR_EDGES * np.sqrt(count)  # irregular cells
-    cells, columns = np.arange(count, dtype=neighbours.dtype), neighbours.T
-    regular = columns[0] != cells
-    for column in columns[1:]:
-        regular &= column != cells
-    if count - np.count_nonzero(regular) > most:  # obstacles: no need to look at costs
-        return False
-    if entry_cost.any():
-        first = entry_cost[columns[0]]
-        for column in columns[1:]:
-            regular &= entry_cost[column] == first
-    return bool(count - np.count_nonzero(regular) <= most)
+    from navexplain.planning import kernels
+
+    most = int(OPEN_FLOOR_EDGES * np.sqrt(neighbours.shape[0]))
+    return kernels.irregular_cells(neighbours, entry_cost, most) <= most
 
 
 def level_width(distances: np.ndarray) -> float:
-    """Mean cells per breadth-first level, from the distances (-1 where unreachable)."""
-    reached = distances[distances >= 0]
-    return reached.size / (1.0 + reached.max(initial=0))
+    """Mean cells per breadth-first level, from the distances (-1 where unreachable).
+
+    Counted, not gathered: a copy of the reached distances took 0.2 s at 3000x3000.
+    """
+    return np.count_nonzero(distances >= 0) / (1.0 + max(int(distances.max(initial=0)), 0))
 
 
 def in_grid_order(rows: np.ndarray, rank: np.ndarray) -> np.ndarray:

@@ -43,6 +43,8 @@ __all__ = [
     "dijkstra_order",
     "equal_split_sweeps",
     "generating_residual",
+    "irregular_cells",
+    "numbered_beyond",
     "optimal_sweeps",
     "policy_couplings",
     "policy_order",
@@ -91,6 +93,40 @@ def bfs_order(neighbours, free, source, distances, order):  # pragma: no cover -
 #: ``dijkstra_order`` keeps its cells in Dial's buckets while the costs of entering a cell
 #: differ by at most this factor (a crowd weight up to 10^4), in a binary heap beyond.
 _MAX_BUCKETS = 10**4
+
+
+@numba.njit(**_JIT)
+def irregular_cells(neighbours, entry_cost, most):  # pragma: no cover - compiled
+    """How many cells have a blocked direction or neighbours that differ in entry cost.
+
+    ``neighbours``: a blocked direction is the cell itself. Counts up to ``most + 1``
+    and stops there (the caller's limit: between obstacles at once). One pass; NumPy's
+    comparisons column by column took 0.2 s at 3000x3000.
+    """
+    count = 0
+    for cell in range(neighbours.shape[0]):
+        first = entry_cost[neighbours[cell, 0]]
+        for direction in range(4):
+            target = neighbours[cell, direction]
+            if target == cell or entry_cost[target] != first:
+                count += 1
+                break
+        if count > most:
+            break
+    return count
+
+
+@numba.njit(**_JIT)
+def numbered_beyond(neighbours, length):  # pragma: no cover - compiled
+    """Whether some cell ``i`` has a neighbour numbered above ``i + length``.
+
+    Stops at the first (NumPy's column maxima took 0.06-0.25 s at 3000x3000).
+    """
+    for cell in range(neighbours.shape[0]):
+        for direction in range(4):
+            if neighbours[cell, direction] > cell + length:
+                return True
+    return False
 
 
 @numba.njit(**_JIT)

@@ -365,7 +365,7 @@ class _Numbered:
         if (values[2:] >= values[1:-1]).all():
             self._window(bounds)
             return self
-        ranked = np.concatenate(([0], 1 + np.argsort(values[1:], kind="stable")))
+        ranked = np.concatenate(([0], 1 + np.argsort(values[1:])))
         return _Numbered(mdp, self.order[ranked], entry_cost, self.after[ranked], bounds)
 
 

@@ -296,7 +296,7 @@ def _new_numbering(mdp: GridMDP, policy: np.ndarray,
     if guide is not None:
         cells = np.flatnonzero(proper & (np.arange(mdp.num_cells) != mdp.destination))
         order = np.concatenate(([mdp.destination],
-                                cells[np.argsort(guide[cells], kind="stable")]))
+                                cells[np.argsort(guide[cells])]))
     else:
         acting = np.where(proper, policy, -1).astype(np.int8)
         depth = np.empty(mdp.num_cells, dtype=np.int64)

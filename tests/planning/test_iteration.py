@@ -196,6 +196,29 @@ def test_level_width_is_cells_per_breadth_first_level():
     mdp = GridMDP(make_map("open", 30))
     distances = mdp.distances_to_destination()
     assert level_width(distances) == pytest.approx(900 / 59)  # 0 .. 58 moves away
+    walled = distances.copy()
+    walled[:30] = -1  # a row cut off: counted out, and the farthest level is 57 now
+    assert level_width(walled) == pytest.approx(870 / 58)
+
+
+def test_irregular_cells_are_counted_up_to_the_limit():
+    # A 5x5 open floor: its 16 edge cells have a blocked direction; a crowded centre
+    # makes its 4 neighbours irregular (their neighbours differ in cost), not itself.
+    mdp = GridMDP(make_map("open", 5))
+    costs = np.zeros(25)
+    assert kernels.irregular_cells(mdp.neighbours, costs, 100) == 16
+    costs[12] = 1.0
+    assert kernels.irregular_cells(mdp.neighbours, costs, 100) == 20
+    assert kernels.irregular_cells(mdp.neighbours, costs, 3) == 4  # stops past 3
+
+
+def test_a_neighbour_beyond_is_one_numbered_more_than_the_length_on():
+    # Row by row, a cell's south neighbour is numbered 5 on: beyond 4, not beyond 5.
+    neighbours = GridMDP(make_map("open", 5)).neighbours
+    assert kernels.numbered_beyond(neighbours, 4)
+    assert not kernels.numbered_beyond(neighbours, 5)
+    assert reaches_beyond_windows(neighbours, window_bounds(25, 1.0, levels=4)) is True
+    assert reaches_beyond_windows(neighbours, window_bounds(25, 1.0, levels=10)) is False
 
 
 @pytest.mark.parametrize(("model", "size"), [
