@@ -315,7 +315,7 @@ def _new_numbering(mdp: GridMDP, policy: np.ndarray,
     bounds = window_bounds(order.size, level_width(mdp.distances_to_destination()))
     return _Numbering(order, rank, neighbours, moves, lagged, plain, tables, bounds,
                       reaches_beyond_windows(neighbours, bounds),
-                      windows_first(neighbours, mdp.crowded[order]))
+                      windows_first(mdp.neighbours, mdp.crowded))  # grid order: no copy
 
 
 def _kernel_policy_values(mdp: GridMDP, policy: np.ndarray, entry_costs: Sequence[np.ndarray],
@@ -412,8 +412,9 @@ def route_statistics(mdp: GridMDP, policy: np.ndarray, cell: int | None = None,
         if guide is not None and crowd_weight is not None:
             start = (np.where(np.isfinite(guide), guide, 0.0), None)
         scale = max(1.0, weight)  # w E[crowded]: the precision that E[steps] needs
-        both = _kernel_policy_values(mdp, policy, [1.0 + weight * mdp.crowded,
-                                                   scale * mdp.crowded], guide, start)
+        crowded = mdp.crowded if scale == 1.0 else scale * mdp.crowded  # no copy of 1 x
+        both = _kernel_policy_values(mdp, policy, [1.0 + weight * mdp.crowded, crowded],
+                                     guide, start)
         total, crowded = both[:, 0], both[:, 1] / scale
         proper = np.isfinite(total)
         steps = total.copy()  # inf where the policy is not proper
