@@ -320,13 +320,15 @@ def _new_numbering(mdp: GridMDP, policy: np.ndarray,
 
 def _kernel_policy_values(mdp: GridMDP, policy: np.ndarray, entry_costs: Sequence[np.ndarray],
                           guide: np.ndarray | None,
-                          start: Sequence[np.ndarray | None] = ()) -> np.ndarray:
+                          start: Sequence[np.ndarray | None] = (),
+                          factors: Sequence[float] = ()) -> np.ndarray:
     """``policy_values`` for ``k`` per-cell entry costs at once (compiled sweeps).
 
-    ``entry_costs``: ``k`` arrays of ``num_cells``; ``start``: values to start from, one
-    array of ``num_cells`` or None (0) per cost (default: all 0). Columns, not a grid-order
-    ``(num_cells, k)`` table: each is gathered straight into the sweep order (at
-    2000x2000 the tables and their copies were the peak of ``plan``'s memory).
+    ``entry_costs``: ``k`` arrays of ``num_cells``, each times its entry of ``factors``
+    (default 1); ``start``: values to start from, one array of ``num_cells`` or None (0)
+    per cost (default: all 0). Columns, not a grid-order ``(num_cells, k)`` table: each
+    is gathered straight into the sweep order (at 2000x2000 the tables and their
+    copies were the peak of ``plan``'s memory).
 
     Gauss-Seidel sweeps until the relative residual ``max |T_pi x - x| / max(1, max x)``
     (maximum over all columns, relative to the largest value of any) is below
@@ -338,6 +340,8 @@ def _kernel_policy_values(mdp: GridMDP, policy: np.ndarray, entry_costs: Sequenc
     cost = np.empty((numbering.order.size, len(entry_costs)))
     for column, entry_cost in enumerate(entry_costs):
         cost[:, column] = entry_cost[numbering.order]
+        if column < len(factors):
+            cost[:, column] *= factors[column]
     after = cost.copy()  # after = x + cost
     for column, values in enumerate(start):
         if values is not None:
@@ -412,9 +416,8 @@ def route_statistics(mdp: GridMDP, policy: np.ndarray, cell: int | None = None,
         if guide is not None and crowd_weight is not None:
             start = (np.where(np.isfinite(guide), guide, 0.0), None)
         scale = max(1.0, weight)  # w E[crowded]: the precision that E[steps] needs
-        crowded = mdp.crowded if scale == 1.0 else scale * mdp.crowded  # no copy of 1 x
-        both = _kernel_policy_values(mdp, policy, [1.0 + weight * mdp.crowded, crowded],
-                                     guide, start)
+        both = _kernel_policy_values(mdp, policy, [1.0 + weight * mdp.crowded, mdp.crowded],
+                                     guide, start, (1.0, scale))
         total, crowded = both[:, 0], both[:, 1] / scale
         proper = np.isfinite(total)
         steps = total.copy()  # inf where the policy is not proper
