@@ -160,7 +160,8 @@ def windows_first(neighbours: np.ndarray, entry_cost: np.ndarray) -> bool:
     their lagged sweeps amplify the error of the expected crowded entries started from
     0 (relative residual 6.5e-5, 4e-4, 0.15 on the safest route at 1000x1000: 0.45 s
     lost before the windows start from the start again). ``neighbours`` and
-    ``entry_cost``: in sweep order (a blocked direction is the cell itself).
+    ``entry_cost`` in one numbering, grid or sweep order (a blocked direction is the
+    cell itself).
     """
     from navexplain.planning import kernels
 

@@ -71,14 +71,16 @@ _NEGLIGIBLE_MASS = 1e-24
 _MAX_LOG_GROWTH, _TAIL_EXPONENT = 0.05, 300.0
 #: ``E[z^T]`` is solved by rounds of sweeps, at most ``_GENERATING_ROUNDS``, until its
 #: bound at the origin is below the tolerance; a windowed round makes
-#: ``_GENERATING_PASSES`` passes a window: the band's safest route at 1000x1000 took
-#: 11-16 rounds (1.2-1.9 s), where the wavefront it spares took 5-7 s. Two passes a
-#: window needed over 40 rounds.
+#: ``_GENERATING_PASSES`` passes a window (two passes a window needed over 40 rounds
+#: on the band's safest route at 1000x1000, where the wavefront the rounds spare took
+#: 5-7 s).
 _GENERATING_PASSES, _GENERATING_ROUNDS = 6, 24
 #: The rounds start with this many lagged sweeps each (``kernels.policy_sweeps``) while
 #: they cut the residual, and go on with windowed ones once a round does not: random
-#: safest 1000x1000, 3 lagged rounds (0.4 s) where 11 windowed ones took 0.76 s; on the
-#: band's safest route the second lagged round fails and the windows take over.
+#: safest 1000x1000, 3 lagged rounds (0.4 s) where 11 windowed ones took 0.76 s. On open
+#: floors (``iteration.windows_first``) each round is a forward and a backward sweep
+#: instead (``kernels.symmetric_policy_sweeps``): the band's safest route at 1000x1000,
+#: 10 rounds (0.3-0.4 s) where 2 failed lagged and 14 windowed rounds took 1.5 s.
 _GENERATING_LAGGED_SWEEPS = 12
 #: Scales ``a`` tried for the supersolution ``exp(a E[steps])`` (each capped so that
 #: ``a E[steps]`` at the origin stays below ``_TAIL_EXPONENT``).
@@ -552,7 +554,8 @@ def _generating_bound(numbering: _Numbering, steps: int,
     Such an ``h`` bounds the tail as ``E[z^T]`` would: ``z'^t h(X_t)`` is a
     supermartingale until the arrival, so ``P_s(T > r) <= h(s) z'^-r``. It comes from
     rounds of sweeps of ``h = z P h`` (the policy kernels with the weights scaled by
-    ``z`` and no costs: lagged while they cut the residual, then windowed), started
+    ``z`` and no costs: lagged while they cut the residual, then windowed; forward and
+    backward on open floors, ``_GENERATING_LAGGED_SWEEPS``), started
     from ``exp(theta E[steps]) >= 1``; each round's ``h`` is raised to at least 1 (a
     lagged sweep can leave less) and whatever residual ``r = max (z P h - h) / h`` it
     has, ``z' = z / (1 + r)`` makes it exact for the claim, so the bound needs no
