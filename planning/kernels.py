@@ -562,27 +562,37 @@ def equal_split_sweeps(neighbours, weights, success_probability, side_probabilit
 
 
 @numba.njit(**_JIT)
-def bellman_residual(neighbours, weights, stay_probability, entry_cost, after, order,
-                     q_values):  # pragma: no cover - compiled
+def bellman_residual(neighbours, weights, stay_probability, side_probability, entry_cost,
+                     after, order, q_values):  # pragma: no cover - compiled
     """``max |min_a Q(s, a) - V(s)|`` over cells ``1 .. n-1``, from ``after = V + c``.
 
     Numbered in sweep order (the destination 0). Fills ``q_values[order[s], a]`` (grid
     order: no renumbered copy of a table of ``4 n`` floats) unless it has no rows (the
     checks between sweeps need the residual alone: storing four Q-values a cell doubled
-    their cost).
+    their cost). Without them, and with ``side_probability`` >= 0 (left, right and back
+    slips equally likely, as in ``windowed_sweeps``), ``min_a Q = 1 + p_stay U(s) +
+    p_side sum_m U(n_m) + (p_int - p_side) min_m U(n_m)``: one sum for four (a check on
+    the band map at 1000x1000: 11 -> 7 ms).
     """
     store = q_values.shape[0] > 0
+    gain = weights[0, 0] - side_probability
     residual = 0.0
     for cell in range(1, after.shape[0]):
         here = after[cell]
-        best = np.inf
-        for move in range(4):
-            q = 1.0 + stay_probability * here
-            for direction in range(4):
-                q += weights[move, direction] * after[neighbours[cell, direction]]
-            if store:
-                q_values[order[cell], move] = q
-            best = min(best, q)
+        if side_probability >= 0.0 and not store:
+            u0, u1, u2, u3 = (after[neighbours[cell, 0]], after[neighbours[cell, 1]],
+                              after[neighbours[cell, 2]], after[neighbours[cell, 3]])
+            best = (1.0 + stay_probability * here + side_probability * (u0 + u1 + u2 + u3)
+                    + gain * min(min(u0, u1), min(u2, u3)))
+        else:
+            best = np.inf
+            for move in range(4):
+                q = 1.0 + stay_probability * here
+                for direction in range(4):
+                    q += weights[move, direction] * after[neighbours[cell, direction]]
+                if store:
+                    q_values[order[cell], move] = q
+                best = min(best, q)
         residual = max(residual, abs(best - (here - entry_cost[cell])))
     return residual
 

@@ -309,7 +309,8 @@ def _kernel_iteration(mdp: GridMDP, weight: float,
     def bellman_residual(q_values: np.ndarray = no_q_values) -> float:
         n = numbered
         return kernels.bellman_residual(n.neighbours, tables.weights, tables.stay_probability,
-                                        n.cost, n.after, n.order, q_values)
+                                        side if equal_split else -1.0, n.cost, n.after,
+                                        n.order, q_values)
 
     residual = lagged_then_windowed(lagged, windowed, bellman_residual, tolerance,
                                     numbered.after,

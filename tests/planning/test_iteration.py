@@ -14,6 +14,7 @@ from navexplain.planning import (
     GridMap,
     GridMDP,
     Objective,
+    SlipKind,
     TransitionModel,
     kernels,
     route_statistics,
@@ -29,6 +30,7 @@ from navexplain.planning.iteration import (
     lagged_then_windowed,
     level_width,
     reaches_beyond_windows,
+    slip_tables,
     window_bounds,
 )
 from navexplain.planning.solver import RESIDUAL_TOLERANCE
@@ -199,6 +201,41 @@ def test_level_width_is_cells_per_breadth_first_level():
     walled = distances.copy()
     walled[:30] = -1  # a row cut off: counted out, and the farthest level is 57 now
     assert level_width(walled) == pytest.approx(870 / 58)
+
+
+@pytest.mark.parametrize("kind", ["random", "band"])
+def test_the_bellman_residual_of_equal_slips_is_that_of_the_four_moves(kind):
+    # With equal left, right and back slips the best move's Q-value is one sum and the
+    # smallest neighbour (kernels.bellman_residual's check between sweeps); the four
+    # Q-values, as the final check stores them, give the same residual, here of values
+    # off the fixed point by a few percent.
+    mdp = GridMDP(make_map(kind, 60))
+    plan = solve(mdp, Objective.SAFEST, kernel=True)
+    reached = np.isfinite(plan.values)
+    order = np.concatenate(([mdp.destination],
+                            np.flatnonzero(reached & (np.arange(mdp.num_cells)
+                                                      != mdp.destination))))
+    rank = np.full(mdp.num_cells, -1, dtype=np.int32)
+    rank[order] = np.arange(order.size, dtype=np.int32)
+    neighbours = np.empty((order.size, 4), dtype=np.int32)
+    kernels.renumbered_neighbours(mdp.neighbours, order, rank, neighbours)
+    cost = plan.crowd_weight * mdp.crowded[order]
+    noise = np.random.default_rng(3).uniform(0.97, 1.03, order.size)
+    after = plan.values[order] * noise + cost
+    after[0] = cost[0]
+    tables = slip_tables(mdp.transition_model)
+    side = mdp.transition_model.probability(SlipKind.LEFT)
+    q_values = np.full((mdp.num_cells, 4), np.inf)
+    four = kernels.bellman_residual(neighbours, tables.weights, tables.stay_probability,
+                                    side, cost, after, order, q_values)
+    one = kernels.bellman_residual(neighbours, tables.weights, tables.stay_probability,
+                                   side, cost, after, order, np.empty((0, 4)))
+    general = kernels.bellman_residual(neighbours, tables.weights, tables.stay_probability,
+                                       -1.0, cost, after, order, np.empty((0, 4)))
+    assert four > 1.0  # far from the fixed point: the check has something to find
+    assert one == pytest.approx(four, rel=1e-12) and general == four
+    best = q_values[order[1:]].min(axis=1)
+    assert four == pytest.approx(np.abs(best - (after[1:] - cost[1:])).max(), rel=1e-12)
 
 
 def test_irregular_cells_are_counted_up_to_the_limit():
