@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import os
+import signal
 import subprocess
 import sys
 import time
@@ -13,6 +14,16 @@ import pytest
 
 #: Every error line stays shorter than this (issue 13, defect 9).
 LINE_LIMIT = 300
+
+
+def as_from_a_terminal() -> None:
+    """In the child before it starts: SIGINT at its default, as a terminal's foreground has.
+
+    A shell starts its background jobs (a CI runner's, a test run with ``&``) with SIGINT
+    ignored, the child inherits that, and Python then leaves it ignored: Ctrl-C could
+    not reach the run, which is right for such a job but not what these tests are about.
+    """
+    signal.signal(signal.SIGINT, signal.SIG_DFL)
 
 
 def command(*arguments: str) -> list[str]:

@@ -12,6 +12,8 @@ import time
 import pytest
 from navexplain.sim.cli import main
 
+from tests.cli.conftest import as_from_a_terminal
+
 pytestmark = pytest.mark.skipif(sys.platform == "win32", reason="pseudo-terminals are POSIX")
 
 NOT_FINALIZED = "nothing was finalized, executed or written\n"
@@ -114,6 +116,7 @@ class Terminal:
     def __init__(self, *arguments):
         self.pid, self.fd = pty.fork()
         if self.pid == 0:  # the child: the chat, with the pty as its terminal
+            as_from_a_terminal()
             os.execv(sys.executable, [sys.executable, "-m", "navexplain", "chat", *arguments])
         self.seen = ""
 

@@ -19,13 +19,16 @@ from pathlib import Path
 
 import pytest
 
+from tests.cli.conftest import as_from_a_terminal
+
 ROOT = Path(__file__).resolve().parents[2]
 INTERRUPTED = "navexplain: interrupted; nothing half-written was left behind\n"
 
 
 def _start(*arguments: str) -> subprocess.Popen:
     return subprocess.Popen([sys.executable, "-m", "navexplain", *arguments], cwd=ROOT,
-                            stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+                            stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
+                            preexec_fn=as_from_a_terminal)
 
 
 def _interrupt(process: subprocess.Popen) -> tuple[int, str]:
