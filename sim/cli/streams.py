@@ -67,10 +67,15 @@ def _stop(number: int, frame: object) -> None:
 
 @contextlib.contextmanager
 def stop_signals_interrupt() -> Iterator[None]:
-    """While inside: SIGTERM and SIGHUP raise ``Terminated`` (main thread only)."""
+    """While inside: SIGTERM and SIGHUP raise ``Terminated`` (main thread only).
+
+    A stop signal the process started with ignored stays ignored: ``nohup`` ignores
+    SIGHUP so that a run outlives its terminal, and a handler of ours would end it there.
+    """
     try:
         previous = {signal.SIGINT: signal.getsignal(signal.SIGINT),
-                    **{number: signal.signal(number, _stop) for number in STOP_SIGNALS}}
+                    **{number: signal.signal(number, _stop) for number in STOP_SIGNALS
+                       if signal.getsignal(number) is not signal.SIG_IGN}}
     except ValueError:  # not the main thread: signals stay as they are
         yield
         return

@@ -35,6 +35,19 @@ def test_a_stop_signal_during_execute_leaves_nothing(tmp_path, cli, name, code):
     assert not out.exists()
 
 
+def test_a_run_under_nohup_outlives_its_terminal(tmp_path, cli):
+    # nohup starts the run with SIGHUP ignored, so that closing the terminal does not end
+    # it; our handler for SIGHUP must not undo that (it did: exit 129, nothing written).
+    out = tmp_path / "run"
+    process = cli.start("execute", "paper", "--out", str(out), "--no-gif", cwd=tmp_path,
+                        preexec_fn=lambda: signal.signal(signal.SIGHUP, signal.SIG_IGN))
+    assert process.stderr.readline() == "step 1: grid 20 east -> grid 21\n"
+    process.send_signal(signal.SIGHUP)
+    _, rest = process.communicate(timeout=120)
+    assert process.returncode == 0, rest
+    assert (out / "trace.json").exists() and "navexplain:" not in rest
+
+
 def test_sigterm_after_the_demo_wrote_its_transcript_removes_it(tmp_path, cli):
     out = tmp_path / "demo"
     process = cli.start("demo", "--out", str(out), cwd=tmp_path)
