@@ -44,6 +44,7 @@ __all__ = [
     "equal_split_sweeps",
     "generating_residual",
     "irregular_cells",
+    "neighbour_table",
     "numbered_beyond",
     "optimal_sweeps",
     "policy_couplings",
@@ -93,6 +94,25 @@ def bfs_order(neighbours, free, source, distances, order):  # pragma: no cover -
 #: ``dijkstra_order`` keeps its cells in Dial's buckets while the costs of entering a cell
 #: differ by at most this factor (a crowd weight up to 10^4), in a binary heap beyond.
 _MAX_BUCKETS = 10**4
+
+
+@numba.njit(**_JIT)
+def neighbour_table(free, table):  # pragma: no cover - compiled
+    """The neighbour table of ``GridMDP``: where each move leads, the cell where blocked.
+
+    ``table[cell, m]`` is the cell that move ``m`` (``MOVES`` order: north, south, east,
+    west) reaches from ``cell``; the cell itself at the map's edge or where either cell
+    is not free. ``free``: the ``(rows, cols)`` mask.
+    """
+    rows, cols = free.shape
+    for row in range(rows):
+        for col in range(cols):
+            cell = row * cols + col
+            here = free[row, col]
+            table[cell, 0] = cell - cols if here and row > 0 and free[row - 1, col] else cell
+            table[cell, 1] = cell + cols if here and row + 1 < rows and free[row + 1, col] else cell
+            table[cell, 2] = cell + 1 if here and col + 1 < cols and free[row, col + 1] else cell
+            table[cell, 3] = cell - 1 if here and col > 0 and free[row, col - 1] else cell
 
 
 @numba.njit(**_JIT)

@@ -334,9 +334,22 @@ class GridMDP:
         return order[:count]
 
 
-def _neighbour_table(free_mask: np.ndarray) -> np.ndarray:
-    """``(num_cells, 4)`` cell reached by each move in ``MOVES`` order; self when blocked."""
+def _neighbour_table(free_mask: np.ndarray, compiled: bool | None = None) -> np.ndarray:
+    """``(num_cells, 4)`` cell reached by each move in ``MOVES`` order; self when blocked.
+
+    Maps as large as the compiled kernels' (or ``compiled``) fill it in one compiled
+    pass (``kernels.neighbour_table``: NumPy's slices and strided writes took 0.4 s more
+    at 3000x3000); smaller ones, which never start Numba, here.
+    """
+    from navexplain.planning.iteration import KERNEL_MIN_CELLS
+
     rows, cols = free_mask.shape
+    if rows * cols >= KERNEL_MIN_CELLS if compiled is None else compiled:
+        from navexplain.planning import kernels
+
+        table = np.empty((rows * cols, 4), dtype=np.int32)
+        kernels.neighbour_table(free_mask, table)
+        return table
     ids = np.arange(rows * cols, dtype=np.int32).reshape(rows, cols)
     table = np.empty((rows, cols, 4), dtype=np.int32)
     for index, action in enumerate(MOVES):

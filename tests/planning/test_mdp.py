@@ -12,6 +12,7 @@ from navexplain.planning import (
     parse_map,
     solve,
 )
+from navexplain.planning import mdp as mdp_module
 
 
 def transitions(mdp, state, action):
@@ -38,6 +39,16 @@ def test_neighbour_table_of_a_corner(paper_mdp):
     # MOVES order: north, south, east, west; blocked moves point back at the cell.
     assert paper_mdp.neighbours[0].tolist() == [0, 5, 1, 0]
     assert paper_mdp.neighbours[12].tolist() == [12, 17, 13, 11]
+
+
+@pytest.mark.parametrize("shape", [(1, 7), (7, 1), (13, 17)])
+def test_the_compiled_neighbour_table_is_numpys(shape):
+    # Large maps build the table in a compiled pass, small ones in NumPy: the same table,
+    # obstacles and edges included (a third of the cells blocked, seeded).
+    free = np.random.default_rng(5).random(shape) > 1 / 3
+    compiled = mdp_module._neighbour_table(free, compiled=True)
+    assert compiled.dtype == np.int32
+    assert np.array_equal(compiled, mdp_module._neighbour_table(free, compiled=False))
 
 
 def test_destination_only_stops(paper_mdp):
