@@ -87,9 +87,31 @@ def build_parser(only: str | None = None) -> argparse.ArgumentParser:
     return parser
 
 
+def _without_huge_pages() -> None:
+    """NumPy's transparent huge pages off for this run, unless ``NUMPY_MADVISE_HUGEPAGE`` is set.
+
+    NumPy asks Linux for huge pages for every large array; where the kernel compacts
+    memory to find them (``defrag`` on ``madvise``, the default) a fresh array pays for
+    that when first written: on this project's machine a new 32 MB array took 0.4 s
+    with them and 15 ms without, and a 1000x1000 plan makes dozens, while the sweeps ran
+    as fast either way (10 sweeps of a 1000x1000 policy: 0.11 s both). The command line
+    owns its process and turns them off; the library leaves NumPy as it finds it (set
+    ``NUMPY_MADVISE_HUGEPAGE=0`` before starting Python for the same gain).
+    """
+    if "NUMPY_MADVISE_HUGEPAGE" in os.environ:
+        return
+    import numpy as np
+
+    core = getattr(np, "_core", None) or getattr(np, "core", None)
+    setter = getattr(getattr(core, "multiarray", None), "_set_madvise_hugepage", None)
+    if setter is not None:
+        setter(False)
+
+
 def main(argv: list[str] | None = None) -> int:
     """Run the command line; returns the exit code (see the module's docstring)."""
     repair_standard_streams()
+    _without_huge_pages()
     argv = sys.argv[1:] if argv is None else list(argv)
     chosen = argv[0] if argv and argv[0] in COMMANDS else None
     with stop_signals_interrupt():

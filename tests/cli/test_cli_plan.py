@@ -1,6 +1,7 @@
 """``navexplain plan`` as a user runs it: a real subprocess of ``python -m sim``."""
 
 import json
+import os
 import subprocess
 import sys
 
@@ -128,3 +129,27 @@ def test_unknown_objective_is_a_usage_error():
     assert result.returncode == 2
     assert "invalid choice: 'fastest'" in result.stderr
     assert result.stderr.count("\n") == 1 and "Traceback" not in result.stderr
+
+
+_HUGE_PAGES_AFTER_MAIN = """
+import importlib, sys
+import numpy as np
+main = importlib.import_module("navexplain.sim.cli.main")
+assert main.main(["plan", "paper", "--json"]) == 0
+core = getattr(np, "_core", None) or np.core
+print(core.multiarray._get_madvise_hugepage(), file=sys.stderr)
+"""
+
+
+@pytest.mark.skipif(sys.platform != "linux", reason="NumPy's huge pages are Linux's")
+@pytest.mark.parametrize(("setting", "huge"), [(None, "False"), ("1", "True"), ("0", "False")])
+def test_the_command_line_turns_numpy_huge_pages_off_unless_told(setting, huge):
+    # A fresh 32 MB array took 0.4 s with huge pages on this project's machine, 15 ms
+    # without; NUMPY_MADVISE_HUGEPAGE, when set, is the user's choice and stays.
+    env = {key: value for key, value in os.environ.items() if key != "NUMPY_MADVISE_HUGEPAGE"}
+    if setting is not None:
+        env["NUMPY_MADVISE_HUGEPAGE"] = setting
+    done = subprocess.run([sys.executable, "-c", _HUGE_PAGES_AFTER_MAIN], env=env,
+                          capture_output=True, text=True, timeout=60)
+    assert done.returncode == 0, done.stderr
+    assert done.stderr.strip() == huge
