@@ -12,7 +12,7 @@ from __future__ import annotations
 from typing import NamedTuple
 
 import numpy as np
-from navexplain.planning.mdp import MOVES, GridMDP, SlipKind, TransitionModel
+from navexplain.planning.mdp import MOVES, SlipKind, TransitionModel
 
 __all__ = [
     "KERNEL_MIN_CELLS",
@@ -108,9 +108,13 @@ def slip_tables(transition_model: TransitionModel) -> SlipTables:
     return SlipTables(weights, transition_model.probability(SlipKind.STAY))
 
 
-def use_kernel(mdp: GridMDP, kernel: bool | None) -> bool:
-    """Whether to use the compiled kernels: forced by ``kernel``, else by map size."""
-    return mdp.num_cells >= KERNEL_MIN_CELLS if kernel is None else bool(kernel)
+def use_kernel(cells: int, kernel: bool | None = None) -> bool:
+    """Whether a map of ``cells`` cells uses the compiled kernels.
+
+    Forced by ``kernel``, else by size (``KERNEL_MIN_CELLS``): the one rule for the
+    solver, the statistics and ``GridMDP``'s tables.
+    """
+    return cells >= KERNEL_MIN_CELLS if kernel is None else bool(kernel)
 
 
 def window_bounds(count: int, level_width: float, levels: float = WINDOW_LEVELS) -> np.ndarray:

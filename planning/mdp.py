@@ -305,9 +305,9 @@ class GridMDP:
         1 s level by level in NumPy, 40 ms compiled).
         """
         if self._distances is None:
-            from navexplain.planning.iteration import KERNEL_MIN_CELLS
+            from navexplain.planning.iteration import use_kernel
 
-            if self.num_cells >= KERNEL_MIN_CELLS:
+            if use_kernel(self.num_cells):
                 self.breadth_first_order()  # fills the cache
             else:
                 distances = _bfs_distances(self.neighbours, self.free, self.destination)
@@ -341,10 +341,10 @@ def _neighbour_table(free_mask: np.ndarray, compiled: bool | None = None) -> np.
     pass (``kernels.neighbour_table``: NumPy's slices and strided writes took 0.4 s more
     at 3000x3000); smaller ones, which never start Numba, here.
     """
-    from navexplain.planning.iteration import KERNEL_MIN_CELLS
+    from navexplain.planning.iteration import use_kernel
 
     rows, cols = free_mask.shape
-    if rows * cols >= KERNEL_MIN_CELLS if compiled is None else compiled:
+    if use_kernel(rows * cols, compiled):
         from navexplain.planning import kernels
 
         table = np.empty((rows * cols, 4), dtype=np.int32)

@@ -156,7 +156,7 @@ def solve(mdp: GridMDP, objective: Objective | str, crowd_weight: float | None =
         raise ValueError(f"crowd_weight must be non-negative, got {weight}")
     if not 0.0 < tolerance < 1.0:
         raise ValueError(f"tolerance must be in (0, 1), got {tolerance}")
-    if use_kernel(mdp, kernel):
+    if use_kernel(mdp.num_cells, kernel):
         values, q_values, residual = _kernel_iteration(mdp, weight, tolerance)
     else:
         values, q_values, residual = _numpy_iteration(mdp, weight, tolerance)

@@ -205,7 +205,7 @@ def policy_values(mdp: GridMDP, policy: np.ndarray, entry_cost: np.ndarray,
         the residual reached (at most 1e-13 unless round-off stops it first).
     """
     entry_cost = np.asarray(entry_cost, dtype=np.float64)
-    if use_kernel(mdp, kernel):
+    if use_kernel(mdp.num_cells, kernel):
         return _kernel_policy_values(mdp, policy, [entry_cost], guide)[:, 0]
     targets = _policy_targets(mdp, policy)
     proper = _proper_cells(mdp, policy, targets)
@@ -412,7 +412,7 @@ def route_statistics(mdp: GridMDP, policy: np.ndarray, cell: int | None = None,
     the band's safest route at 400x400 was 6e-10 off, relative, and E[crowded] 8e-7).
     """
     cell = mdp.start if cell is None else int(cell)
-    if use_kernel(mdp, kernel):
+    if use_kernel(mdp.num_cells, kernel):
         weight = 0.0 if crowd_weight is None or guide is None else float(crowd_weight)
         start = ()
         if guide is not None and crowd_weight is not None:
@@ -474,7 +474,7 @@ def arrival(mdp: GridMDP, policy: np.ndarray, steps: int, cell: int | None = Non
     if steps < 0:
         raise ValueError(f"steps must be non-negative, got {steps}")
     origin = mdp.start if cell is None else int(cell)
-    if use_kernel(mdp, kernel):
+    if use_kernel(mdp.num_cells, kernel):
         return _kernel_arrival(mdp, np.asarray(policy, dtype=np.int8), int(steps), origin,
                                guide)
     targets = _policy_targets(mdp, policy)
