@@ -323,18 +323,20 @@ def _new_numbering(mdp: GridMDP, policy: np.ndarray,
 def _kernel_policy_values(mdp: GridMDP, policy: np.ndarray, entry_costs: Sequence[np.ndarray],
                           guide: np.ndarray | None,
                           start: Sequence[np.ndarray | None] = (),
-                          factors: Sequence[float] = ()) -> np.ndarray:
+                          factors: Sequence[float] = (), least_scale: float = 1.0) -> np.ndarray:
     """``policy_values`` for ``k`` per-cell entry costs at once (compiled sweeps).
 
     ``entry_costs``: ``k`` arrays of ``num_cells``, each times its entry of ``factors``
     (default 1); ``start``: values to start from, one array of ``num_cells`` or None (0)
-    per cost (default: all 0). Columns, not a grid-order ``(num_cells, k)`` table: each
-    is gathered straight into the sweep order (at 2000x2000 the tables and their
-    copies were the peak of ``plan``'s memory).
+    per cost (default: all 0); ``least_scale``: the least value of the residual's scale
+    below (a column evaluated alone for a difference with a larger total). Columns,
+    not a grid-order ``(num_cells, k)`` table: each is gathered straight into the sweep
+    order (at 2000x2000 the tables and their copies were the peak of ``plan``'s memory).
 
     Gauss-Seidel sweeps until the relative residual ``max |T_pi x - x| / max(1, max x)``
     (maximum over all columns, relative to the largest value of any) is below
-    ``_KERNEL_RESIDUAL_TOLERANCE`` (or stalls at round-off): lagged sweeps while they
+    ``_KERNEL_RESIDUAL_TOLERANCE`` (or stalls at round-off; the scale at least
+    ``least_scale``): lagged sweeps while they
     make progress, windowed ones to finish (``iteration.lagged_then_windowed``).
     Returns ``(num_cells, k)``.
     """
@@ -348,7 +350,7 @@ def _kernel_policy_values(mdp: GridMDP, policy: np.ndarray, entry_costs: Sequenc
     for column, values in enumerate(start):
         if values is not None:
             after[1:, column] += values[numbering.order[1:]]  # x(D) = 0 stays
-    _converge(numbering, cost, after)
+    _converge(numbering, cost, after, least_scale)
     swept = np.full((after.shape[0] + 1, after.shape[1]), np.inf)  # inf: left out
     np.subtract(after, cost, out=swept[:-1])
     del after, cost  # before the copy in grid order: the peak of plan (128 MB at 2000x2000)
@@ -357,13 +359,14 @@ def _kernel_policy_values(mdp: GridMDP, policy: np.ndarray, entry_costs: Sequenc
     return values
 
 
-def _converge(numbering: _Numbering, cost: np.ndarray, after: np.ndarray) -> None:
+def _converge(numbering: _Numbering, cost: np.ndarray, after: np.ndarray,
+              least_scale: float) -> None:
     """The sweeps of ``_kernel_policy_values`` on ``after = x + cost`` (in place)."""
     from navexplain.planning import kernels
 
     tables, neighbours = numbering.tables, numbering.neighbours
     residuals = np.empty(cost.shape[1])
-    largest = [1.0]  # the largest value at the last residual, at least 1
+    largest = [least_scale]  # the largest value at the last residual, at least that
 
     def scale() -> float:
         """The largest value: the residual and the changes are relative to it."""
@@ -386,13 +389,37 @@ def _converge(numbering: _Numbering, cost: np.ndarray, after: np.ndarray) -> Non
         # small expectation beside a large one (E[crowded] beside the total cost) needs
         # no more absolute precision than the large one has (the band's safest policy at
         # 1000x1000 took 44 windowed passes at a scale of its own, 8 at the total's).
-        largest[0] = max(1.0, kernels.policy_residuals(neighbours, tables.weights,
+        largest[0] = max(least_scale, kernels.policy_residuals(neighbours, tables.weights,
                                                        tables.stay_probability, cost, after,
                                                        numbering.moves, residuals))
         return float(residuals.max()) / scale()
 
     lagged_then_windowed(lagged, windowed, relative_residual, _KERNEL_RESIDUAL_TOLERANCE,
                          after, lambda: ROUND_OFF, lagged_first=not numbering.windows_first)
+
+
+def _fixed_point(mdp: GridMDP, policy: np.ndarray, guide: np.ndarray, entry_cost: np.ndarray,
+                 values: np.ndarray) -> bool:
+    """Whether ``values`` solve the policy's equations for ``entry_cost`` as they stand.
+
+    To the kernel path's bound: ``max |T_pi x - x|`` at most
+    ``_KERNEL_RESIDUAL_TOLERANCE`` times ``max(1, max x)``, one pass of
+    ``kernels.policy_residuals`` in the numbering of ``guide`` (memoised for the
+    evaluation that follows). A plan's values are its policy's expected costs to its
+    Bellman residual (3e-11 on the benchmark's 1000x1000 maps, against 1e-13 relative
+    of values of 1e3 to 1e4), and then their column needs no sweeps.
+    """
+    from navexplain.planning import kernels
+
+    numbering = _numbering(mdp, policy, guide)
+    cost = entry_cost[numbering.order][:, None]
+    after = cost.copy()
+    after[1:, 0] += values[numbering.order[1:]]  # x(D) = 0
+    residual = np.empty(1)
+    largest = kernels.policy_residuals(numbering.neighbours, numbering.tables.weights,
+                                       numbering.tables.stay_probability, cost, after,
+                                       numbering.moves, residual)
+    return bool(residual[0] <= _KERNEL_RESIDUAL_TOLERANCE * max(1.0, largest))
 
 
 def route_statistics(mdp: GridMDP, policy: np.ndarray, cell: int | None = None,
@@ -403,24 +430,32 @@ def route_statistics(mdp: GridMDP, policy: np.ndarray, cell: int | None = None,
     ``kernel`` and ``guide`` (values to order the sweeps by) as in ``policy_values``; the
     kernel path evaluates both expectations in one pass. When ``guide`` holds the
     policy's own expected costs for crowd weight ``crowd_weight`` (a plan's values and
-    weight), the pass evaluates the total cost ``E[steps] + w E[crowded]`` from them
-    and ``E[crowded]`` from 0, and ``E[steps]`` is their difference: the total starts at
-    its fixed point to the plan's error bound, so the two agree to that bound (from 0,
-    the slow sweeps of a long maze left 2.7e-10 between them at 1000x1000). The pass
-    evaluates ``w E[crowded]``, so that E[crowded] converges to ``w`` times the total's
-    absolute precision, which the difference needs (at the total's own, E[steps] of
-    the band's safest route at 400x400 was 6e-10 off, relative, and E[crowded] 8e-7).
+    weight), they are the total cost ``E[steps] + w E[crowded]``, the pass evaluates
+    ``E[crowded]`` from 0, and ``E[steps]`` is their difference, so the two agree to
+    the plan's error bound (from 0, the slow sweeps of a long maze left 2.7e-10 between
+    them at 1000x1000). The total is swept too only where it fails the evaluation's
+    residual bound as it stands (``_fixed_point``); a plan's values pass, and one
+    column instead of two cut the band's safest statistics at 1000x1000 from 0.89-0.96 s
+    to 0.74-0.79 s. The pass evaluates ``w E[crowded]``, relative to the total's largest value,
+    so that E[crowded] converges to ``w`` times the total's absolute precision, which
+    the difference needs (at the total's own, E[steps] of the band's safest route at
+    400x400 was 6e-10 off, relative, and E[crowded] 8e-7).
     """
     cell = mdp.start if cell is None else int(cell)
     if use_kernel(mdp.num_cells, kernel):
-        weight = 0.0 if crowd_weight is None or guide is None else float(crowd_weight)
-        start = ()
-        if guide is not None and crowd_weight is not None:
-            start = (np.where(np.isfinite(guide), guide, 0.0), None)
+        own = guide is not None and crowd_weight is not None
+        weight = float(crowd_weight) if own else 0.0
         scale = max(1.0, weight)  # w E[crowded]: the precision that E[steps] needs
-        both = _kernel_policy_values(mdp, policy, [1.0 + weight * mdp.crowded, mdp.crowded],
-                                     guide, start, (1.0, scale))
-        total, crowded = both[:, 0], both[:, 1] / scale
+        total = np.where(np.isfinite(guide), guide, 0.0) if own else None
+        if own and _fixed_point(mdp, policy, guide, 1.0 + weight * mdp.crowded, total):
+            least = float(total.max(initial=0.0))
+            crowded = _kernel_policy_values(mdp, policy, [mdp.crowded], guide, (), (scale,),
+                                            least)[:, 0] / scale
+            total = np.where(np.isfinite(crowded), total, np.inf)
+        else:
+            both = _kernel_policy_values(mdp, policy, [1.0 + weight * mdp.crowded, mdp.crowded],
+                                         guide, (total, None), (1.0, scale))
+            total, crowded = both[:, 0], both[:, 1] / scale
         proper = np.isfinite(total)
         steps = total.copy()  # inf where the policy is not proper
         steps[proper] -= weight * crowded[proper]

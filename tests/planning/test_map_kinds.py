@@ -125,6 +125,31 @@ def test_the_safest_statistics_are_exact_beside_a_crowd():
     assert statistics.expected_crowded == pytest.approx(crowded, rel=1e-9)
 
 
+@pytest.mark.parametrize("kind", ["band", "random"])
+def test_the_statistics_sweep_the_total_only_when_the_guide_is_off(monkeypatch, kind):
+    # A plan's values are its policy's total costs already: only E[crowded] is swept
+    # (one column). A guide off by 1 % elsewhere is swept as well (two columns) and
+    # the statistics are exact either way.
+    mdp = GridMDP(make_map(kind, 100))
+    plan = solve(mdp, Objective.SAFEST, kernel=True)
+    steps = _exact_policy_values(mdp, plan.policy, np.ones(mdp.num_cells))[mdp.start]
+    crowded = _exact_policy_values(mdp, plan.policy, mdp.crowded)[mdp.start]
+    columns = []
+    for name in ("policy_sweeps", "windowed_policy_sweeps"):
+        kernel = getattr(kernels, name)
+        monkeypatch.setattr(kernels, name, lambda *arguments, kernel=kernel: (
+            columns.append(arguments[4].shape[1]), kernel(*arguments))[1])
+    off = plan.values.copy()
+    off[mdp.start] *= 1.01
+    for guide, swept in ((plan.values, 1), (off, 2)):
+        columns.clear()
+        statistics = route_statistics(mdp, plan.policy, kernel=True, guide=guide,
+                                      crowd_weight=plan.crowd_weight)
+        assert columns and set(columns) == {swept}, columns
+        assert statistics.expected_steps == pytest.approx(steps, rel=1e-11)
+        assert statistics.expected_crowded == pytest.approx(crowded, rel=1e-9, abs=1e-12)
+
+
 def checked_arrival(mdp, policy, values, steps):
     """The compiled arrival (guided by ``values``) and the full propagation's, checked to
     agree within the compiled one's error bound."""
