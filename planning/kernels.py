@@ -43,6 +43,7 @@ __all__ = [
     "dijkstra_order",
     "equal_split_sweeps",
     "generating_residual",
+    "generating_worklist",
     "irregular_cells",
     "neighbour_table",
     "numbered_beyond",
@@ -945,6 +946,74 @@ def generating_residual(neighbours, weights, stay_probability, policy, growth,
             backed += weights[move, direction] * values[neighbours[cell, direction]]
         residual = max(residual, abs(growth * backed - values[cell]) / values[cell])
     return residual
+
+
+@numba.njit(**_JIT)
+def generating_worklist(neighbours, weights, stay_probability, codes, values, tolerance, most,
+                        max_updates, flagged):  # pragma: no cover - compiled
+    """Gauss-Seidel on ``h = P h`` only where it is off: sweeps that skip the cells that are not.
+
+    ``weights`` and ``stay_probability`` already times ``z`` (as the policy kernels take
+    them for ``E[z^T]``), ``codes`` from ``policy_couplings`` without ``lagged``. The
+    cells whose relative residual ``|(P h)(s) - h(s)| / h(s)`` exceeds ``tolerance`` are
+    flagged; sweeps, forward and backward in turn (see ``symmetric_policy_sweeps``),
+    update the flagged cells alone (each cell's own equation solved, blocked directions
+    included), and an update flags every neighbour whose ``h`` its change exceeds
+    ``tolerance`` times (a cell's residual moves by at most its slip weight times a
+    neighbour's change). So the work follows the cells that are off: on the band map's
+    safest route, started from ``exp(theta E[steps])``, the cells beside the watershed
+    in the crowd, half a percent of them, where the slip that leads the long way round
+    makes ``h`` grow by ``e^100``: 0.4 sweeps' worth of updates in 30 sweeps that skip
+    the rest, where whole-map rounds took 20 sweeps and 10 residual passes. Returns -1
+    without a change when more than ``most`` cells start flagged (the error is all
+    over: whole sweeps do better), else the number of updates, stopping at
+    ``max_updates`` or when no cell is flagged. ``flagged`` (bool, all False) has a row
+    per cell and is left all False unless ``max_updates`` stopped the sweeps.
+    """
+    coupled, inverse = _coupling_tables(weights, stay_probability)
+    count = values.shape[0]
+    waiting = 0
+    for cell in range(1, count):
+        here = values[cell]
+        if here == np.inf:
+            continue
+        move = codes[cell] >> 4
+        backed = stay_probability * here
+        for direction in range(4):
+            backed += weights[move, direction] * values[neighbours[cell, direction]]
+        if abs(backed - here) > tolerance * here:
+            flagged[cell] = True
+            waiting += 1
+    if waiting > most:
+        flagged[:] = False
+        return -1
+    updates, backward = 0, False
+    while waiting > 0 and updates < max_updates:
+        for index in range(1, count):
+            cell = count - index if backward else index
+            if not flagged[cell]:
+                continue
+            flagged[cell] = False
+            waiting -= 1
+            code = codes[cell]
+            move = code >> 4
+            here = values[cell]
+            value = (weights[move, 0] * values[neighbours[cell, 0]]
+                     + weights[move, 1] * values[neighbours[cell, 1]]
+                     + weights[move, 2] * values[neighbours[cell, 2]]
+                     + weights[move, 3] * values[neighbours[cell, 3]]
+                     - coupled[code] * here) * inverse[code]
+            values[cell] = value
+            updates += 1
+            change = abs(value - here)
+            for direction in range(4):
+                target = neighbours[cell, direction]
+                if (target != cell and target != 0 and not flagged[target]
+                        and change > tolerance * values[target]):
+                    flagged[target] = True
+                    waiting += 1
+        backward = not backward
+    return updates
 
 
 @numba.njit(**_JIT)

@@ -82,6 +82,17 @@ _GENERATING_PASSES, _GENERATING_ROUNDS = 6, 24
 #: instead (``kernels.symmetric_policy_sweeps``): the band's safest route at 1000x1000,
 #: 10 rounds (0.3-0.4 s) where 2 failed lagged and 14 windowed rounds took 1.5 s.
 _GENERATING_LAGGED_SWEEPS = 12
+#: Before the rounds, ``kernels.generating_worklist`` updates only the cells whose
+#: residual exceeds ``_WORKLIST_SHARE`` times the one the bound needs (and the
+#: neighbours their changes reach), if they are at most ``_WORKLIST_MOST`` of the
+#: cells, for at most ``_WORKLIST_SWEEPS`` sweeps' worth of updates (then the rounds
+#: go on from there). From ``exp(theta E[steps])`` the error of ``E[z^T]`` is where
+#: ``E[steps]`` jumps between neighbours, and about ``theta^2 / 2`` elsewhere: on the
+#: band's safest route 0.4 sweeps' worth at 1000x1000 (0.04 s, where the rounds took
+#: 0.3 s), 0.2 at 2000x2000 (0.16 s against 1.3 s); a quarter of the residual needed
+#: flagged the whole map at 400x400. Random maps' safest routes have 18 % of their
+#: cells off, with obstacles and crowds all over: rounds.
+_WORKLIST_SHARE, _WORKLIST_MOST, _WORKLIST_SWEEPS = 0.5, 1 / 16, 1
 #: Scales ``a`` tried for the supersolution ``exp(a E[steps])`` (each capped so that
 #: ``a E[steps]`` at the origin stays below ``_TAIL_EXPONENT``).
 _SUPERSOLUTION_SCALES = (0.05, 0.1, 0.2, 0.4)
@@ -588,13 +599,14 @@ def _generating_bound(numbering: _Numbering, steps: int,
 
     Such an ``h`` bounds the tail as ``E[z^T]`` would: ``z'^t h(X_t)`` is a
     supermartingale until the arrival, so ``P_s(T > r) <= h(s) z'^-r``. It comes from
-    rounds of sweeps of ``h = z P h`` (the policy kernels with the weights scaled by
-    ``z`` and no costs: lagged while they cut the residual, then windowed; forward and
-    backward on open floors, ``_GENERATING_LAGGED_SWEEPS``), started
-    from ``exp(theta E[steps]) >= 1``; each round's ``h`` is raised to at least 1 (a
+    Gauss-Seidel on ``h = z P h`` (the policy kernels with the weights scaled by ``z``
+    and no costs) started from ``exp(theta E[steps]) >= 1``: first only where that is
+    off, if that is in few places (``_WORKLIST_SHARE``), then in rounds of sweeps
+    (lagged while they cut the residual, then windowed; forward and backward on open
+    floors, ``_GENERATING_LAGGED_SWEEPS``). Each ``h`` is raised to at least 1 (a
     lagged sweep can leave less) and whatever residual ``r = max (z P h - h) / h`` it
     has, ``z' = z / (1 + r)`` makes it exact for the claim, so the bound needs no
-    convergence, only ``z' > 1``. The rounds stop once the bound at the origin is below
+    convergence, only ``z' > 1``. The work stops once the bound at the origin is below
     ``ARRIVAL_TOLERANCE / 2``. (The lagged-ratio sweeps used before diverged on the
     band's safest route: values of 1e142 and a residual of 1e10 after 2000 sweeps.)
     ``(None, 0)`` when no ``z' > 1`` is reached (``E[z^T]`` infinite or overflowing).
@@ -615,9 +627,33 @@ def _generating_bound(numbering: _Numbering, steps: int,
     here = _position(numbering, origin)
     if here is None:
         return None, 0.0
-    valid, lagged, last = np.nan, not numbering.windows_first, np.inf
+    lagged, last = not numbering.windows_first, np.inf
     weights, stay = tables.weights * growth, tables.stay_probability * growth
+    target = np.log(ARRIVAL_TOLERANCE / 2)  # the log of the bound wanted at the origin
+
+    def certify() -> tuple[np.ndarray, float, float]:
+        """``(h, log z', r)``: the values raised to 1, the growth they certify, the residual."""
+        certified = np.maximum(values[:, 0], 1.0)  # h >= 1, whatever the sweeps left
+        residual = kernels.generating_residual(numbering.neighbours, tables.weights,
+                                               tables.stay_probability, numbering.moves,
+                                               growth, certified)
+        return certified, log_growth - np.log1p(residual), residual
+
+    def enough(certified: np.ndarray, valid: float) -> bool:
+        return valid > 0 and np.log(certified[here]) - valid * steps <= target
+
     with np.errstate(over="ignore", invalid="ignore"):
+        # The residual at which the start's h at the origin would show the tail small
+        # enough; the worklist aims below it.
+        needed = np.expm1(log_growth - (np.log(values[here, 0]) - target) / max(steps, 1))
+        if needed > 0 and kernels.generating_worklist(
+                numbering.neighbours, weights, stay, numbering.plain, values[:, 0],
+                needed * _WORKLIST_SHARE, int(_WORKLIST_MOST * values.shape[0]),
+                int(_WORKLIST_SWEEPS * values.shape[0]),
+                np.zeros(values.shape[0], np.bool_)) >= 0:
+            certified, valid, last = certify()
+            if enough(certified, valid):
+                return certified, float(valid)
         for _ in range(_GENERATING_ROUNDS):
             if lagged:
                 kernels.policy_sweeps(numbering.neighbours, weights, stay, no_cost, values,
@@ -631,14 +667,9 @@ def _generating_bound(numbering: _Numbering, steps: int,
                 kernels.windowed_policy_sweeps(numbering.neighbours, weights, stay, no_cost,
                                                values, numbering.plain, numbering.bounds,
                                                0.0, _GENERATING_PASSES, False)
-            certified = np.maximum(values[:, 0], 1.0)  # h >= 1, whatever the sweeps left
-            residual = kernels.generating_residual(numbering.neighbours, tables.weights,
-                                                   tables.stay_probability, numbering.moves,
-                                                   growth, certified)
+            certified, valid, residual = certify()
             lagged, last = lagged and residual < last, residual
-            valid = log_growth - np.log1p(residual)
-            if valid > 0 and (np.log(certified[here]) - valid * steps
-                              <= np.log(ARRIVAL_TOLERANCE / 2)):
+            if enough(certified, valid):
                 break
     if not valid > 0:  # NaN (overflow) included
         return None, 0.0

@@ -217,20 +217,24 @@ def test_a_supersolution_scale_never_claims_the_growth_it_was_told_is_enough():
         assert full <= growth(scale, full + 0.01) < full + 0.01
 
 
-@pytest.mark.parametrize(("rounds", "lagged_sweeps"), [(None, None), (1, 2), (3, 0)],
-                         ids=["converged", "one-lagged-round", "windowed-round"])
+@pytest.mark.parametrize(("rounds", "lagged_sweeps", "worklist"),
+                         [(None, None, 1), (1, 2, 0), (3, 0, 0), (1, 2, 0.01)],
+                         ids=["converged", "one-lagged-round", "windowed-round",
+                              "cut-worklist"])
 @pytest.mark.parametrize("kind", ["random", "band"])
 def test_the_solved_tail_bound_is_a_supersolution(plans, kind, rounds, lagged_sweeps,
-                                                  monkeypatch):
+                                                  worklist, monkeypatch):
     # The safest routes of these maps have dead ends beside crowds, so exp(a E[steps])
-    # is no supersolution and E[z^T] is solved by rounds of sweeps: whatever their
-    # residual, h >= 1, h(D) = 1 and z' P h <= h must hold in every cell, checked here
-    # with NumPy's own backup, and the arrival must match the full propagation. At this
-    # size the rounds converge to round-off; stopped after one round of two lagged
-    # sweeps, or after two empty lagged rounds (no change: the windows take over) and
-    # one windowed round of three passes (random; the band's rounds sweep forward and
-    # backward from the start, iteration.windows_first), they leave a residual that
-    # only the lowered z' covers.
+    # is no supersolution and E[z^T] is solved (the worklist where it is off in few
+    # cells, then rounds of sweeps): whatever their residual, h >= 1, h(D) = 1 and
+    # z' P h <= h must hold in every cell, checked here with NumPy's own backup, and
+    # the arrival must match the full propagation. At this size the rounds converge to
+    # round-off; stopped after one round of two lagged sweeps, or after two empty
+    # lagged rounds (no change: the windows take over) and one windowed round of three
+    # passes (random; the band's rounds sweep forward and backward from the start,
+    # iteration.windows_first), or after a worklist cut short, they leave a residual
+    # that only the lowered z' covers.
+    monkeypatch.setattr(statistics, "_WORKLIST_SWEEPS", worklist)
     if rounds is not None:
         monkeypatch.setattr(statistics, "_GENERATING_ROUNDS", rounds)
         monkeypatch.setattr(statistics, "_GENERATING_LAGGED_SWEEPS", lagged_sweeps)
@@ -242,18 +246,88 @@ def test_the_solved_tail_bound_is_a_supersolution(plans, kind, rounds, lagged_sw
     steps = 2 * (len(nominal_route(mdp, compiled.policy)) - 1)
     numbering = statistics._numbering(mdp, compiled.policy, compiled.values)
     assert statistics._supersolution_bound(numbering, steps, mdp.start)[0] is None
+    assert_tail_bound(mdp, compiled, numbering, steps)
+    checked_arrival(mdp, compiled.policy, compiled.values, steps)
+
+
+def assert_tail_bound(mdp, plan, numbering, steps):
+    """``_generating_bound``'s h: at least 1, 1 at D, and ``z' P h <= h`` in every cell."""
     bound, log_growth = statistics._generating_bound(numbering, steps, mdp.start)
     assert bound is not None and log_growth > 0
     h = np.full(mdp.num_cells, np.inf)
     h[numbering.order] = bound
     assert h[mdp.destination] == 1.0 and np.all(bound >= 1.0)
-    moves = np.clip(compiled.policy.astype(np.int64), 0, 3)
-    cells = np.flatnonzero(np.isfinite(compiled.values) & (np.arange(mdp.num_cells)
-                                                         != mdp.destination))
+    moves = np.clip(plan.policy.astype(np.int64), 0, 3)
+    cells = np.flatnonzero(np.isfinite(plan.values) & (np.arange(mdp.num_cells)
+                                                     != mdp.destination))
     backed = sum(probability * h[targets[cells, moves[cells]]]
                  for targets, probability in mdp.slip_targets())
     assert np.all(np.exp(log_growth) * backed <= h[cells] * (1 + 1e-12))
-    checked_arrival(mdp, compiled.policy, compiled.values, steps)
+    return bound, log_growth
+
+
+def test_the_tail_bound_is_solved_only_where_it_is_off(monkeypatch):
+    # From exp(a E[steps]) the error of E[z^T] on the band map's safest route lies
+    # beside the watershed in the crowd, where a rare slip leads the long way round:
+    # sweeps of those cells alone (and of the neighbours their changes reach) certify
+    # the bound the origin needs in a fraction of one sweep's worth of updates, with
+    # no rounds of whole sweeps.
+    worklist, calls = kernels.generating_worklist, []
+
+    def spy(*arguments):
+        calls.append(worklist(*arguments))
+        return calls[-1]
+
+    monkeypatch.setattr(kernels, "generating_worklist", spy)
+    mdp = GridMDP(make_map("band", 400))
+    plan = solve(mdp, Objective.SAFEST, kernel=True)
+    route_statistics(mdp, plan.policy, kernel=True, guide=plan.values,
+                     crowd_weight=plan.crowd_weight)
+    steps = 2 * (len(nominal_route(mdp, plan.policy)) - 1)
+    numbering = statistics._numbering(mdp, plan.policy, plan.values)
+    rounds = _spy_on_rounds(monkeypatch)
+    bound, log_growth = assert_tail_bound(mdp, plan, numbering, steps)
+    assert len(calls) == 1 and 0 < calls[0] < numbering.order.size and not rounds
+    origin = numbering.rank[mdp.start]
+    assert np.log(bound[origin]) - log_growth * steps <= np.log(ARRIVAL_TOLERANCE / 2)
+
+
+def test_the_worklist_reaches_the_fixed_point_or_declines():
+    # Sweeps of the flagged cells alone end where whole sweeps do; with more cells off
+    # than it may take, the worklist changes nothing and says so (-1).
+    mdp = GridMDP(make_map("band", 60))
+    plan = solve(mdp, Objective.SAFEST, kernel=True)
+    route_statistics(mdp, plan.policy, kernel=True, guide=plan.values,
+                     crowd_weight=plan.crowd_weight)
+    numbering = statistics._numbering(mdp, plan.policy, plan.values)
+    growth = np.exp(0.01)
+    weights = numbering.tables.weights * growth
+    stay = numbering.tables.stay_probability * growth
+    start = np.exp(0.01 * statistics._memo_steps(numbering))
+    count = start.size
+    solved, flagged = start.copy(), np.zeros(count, dtype=np.bool_)
+    arguments = (numbering.neighbours, weights, stay, numbering.plain)
+    assert kernels.generating_worklist(*arguments, solved, 1e-13, 0, 1000 * count,
+                                       flagged) == -1
+    assert np.array_equal(solved, start) and not flagged.any()
+    updates = kernels.generating_worklist(*arguments, solved, 1e-13, count, 1000 * count,
+                                          flagged)
+    assert 0 < updates < 1000 * count and not flagged.any()
+    swept = start.copy()[:, None]
+    kernels.symmetric_policy_sweeps(*arguments[:3], np.zeros_like(swept), swept,
+                                    numbering.plain, 2000)
+    assert solved == pytest.approx(swept[:, 0], rel=1e-9)
+    assert not np.allclose(start, swept[:, 0], rtol=1e-3)  # the start was off
+
+
+def _spy_on_rounds(monkeypatch) -> list[str]:
+    """The names of the round kernels of ``_generating_bound`` called from now on."""
+    called = []
+    for name in ("policy_sweeps", "symmetric_policy_sweeps", "windowed_policy_sweeps"):
+        kernel = getattr(kernels, name)
+        monkeypatch.setattr(kernels, name, lambda *arguments, kernel=kernel, name=name: (
+            called.append(name), kernel(*arguments))[1])
+    return called
 
 
 def test_the_tail_bound_sweeps_both_ways_beside_a_watershed(monkeypatch):
@@ -272,6 +346,7 @@ def test_the_tail_bound_sweeps_both_ways_beside_a_watershed(monkeypatch):
     numbering = statistics._numbering(mdp, plan.policy, plan.values)
     assert numbering.windows_first
     assert statistics._supersolution_bound(numbering, steps, mdp.start)[0] is None
+    monkeypatch.setattr(statistics, "_WORKLIST_MOST", 0)  # the rounds alone
     symmetric, windowed = kernels.symmetric_policy_sweeps, kernels.windowed_policy_sweeps
     work = {}
     for windows in (False, True):
