@@ -82,17 +82,21 @@ _GENERATING_PASSES, _GENERATING_ROUNDS = 6, 24
 #: instead (``kernels.symmetric_policy_sweeps``): the band's safest route at 1000x1000,
 #: 10 rounds (0.3-0.4 s) where 2 failed lagged and 14 windowed rounds took 1.5 s.
 _GENERATING_LAGGED_SWEEPS = 12
-#: Before the rounds, ``kernels.generating_worklist`` updates only the cells whose
-#: residual exceeds ``_WORKLIST_SHARE`` times the one the bound needs (and the
-#: neighbours their changes reach), if they are at most ``_WORKLIST_MOST`` of the
-#: cells, for at most ``_WORKLIST_SWEEPS`` sweeps' worth of updates (then the rounds
-#: go on from there). From ``exp(theta E[steps])`` the error of ``E[z^T]`` is where
-#: ``E[steps]`` jumps between neighbours, and about ``theta^2 / 2`` elsewhere: on the
-#: band's safest route 0.4 sweeps' worth at 1000x1000 (0.04 s, where the rounds took
-#: 0.3 s), 0.2 at 2000x2000 (0.16 s against 1.3 s); a quarter of the residual needed
-#: flagged the whole map at 400x400. Random maps' safest routes have 18 % of their
-#: cells off, with obstacles and crowds all over: rounds.
-_WORKLIST_SHARE, _WORKLIST_MOST, _WORKLIST_SWEEPS = 0.5, 1 / 16, 1
+#: Before the rounds and after each, ``kernels.generating_worklist`` updates only the
+#: cells whose residual exceeds a share of the one the bound needs (and the
+#: neighbours their changes reach), each share of ``_WORKLIST_SHARES`` in turn until
+#: the bound is enough, if they are at most ``_WORKLIST_MOST`` of the cells, for at
+#: most ``_WORKLIST_SWEEPS`` sweeps' worth of updates a share. From
+#: ``exp(theta E[steps])`` the error of ``E[z^T]`` is where ``E[steps]`` jumps between
+#: neighbours, and about ``theta^2 / 2`` elsewhere: on the band's safest route 0.4
+#: sweeps' worth at 1000x1000 (0.04 s, where the rounds took 0.3 s), 0.2 at 2000x2000
+#: (0.16 s against 1.3 s); a quarter of the residual needed flagged the whole map at
+#: 400x400, half of it left 0.0103 where 0.0092 was needed after a lagged round on a
+#: random map (1000x1000; a quarter then: 0.0072, one round instead of three, 2000x2000
+#: 0.2 s for two rounds' 1.2 s). The random maps' safest routes start with 12 % of their
+#: cells off by half the residual needed (1000x1000; 8 % at 2000x2000), obstacles and
+#: crowds all over: a round first, after which 2-4 % are.
+_WORKLIST_SHARES, _WORKLIST_MOST, _WORKLIST_SWEEPS = (0.5, 0.25), 1 / 16, 1
 #: Scales ``a`` tried for the supersolution ``exp(a E[steps])`` (each capped so that
 #: ``a E[steps]`` at the origin stays below ``_TAIL_EXPONENT``).
 _SUPERSOLUTION_SCALES = (0.05, 0.1, 0.2, 0.4)
@@ -601,14 +605,16 @@ def _generating_bound(numbering: _Numbering, steps: int,
     supermartingale until the arrival, so ``P_s(T > r) <= h(s) z'^-r``. It comes from
     Gauss-Seidel on ``h = z P h`` (the policy kernels with the weights scaled by ``z``
     and no costs) started from ``exp(theta E[steps]) >= 1``: first only where that is
-    off, if that is in few places (``_WORKLIST_SHARE``), then in rounds of sweeps
+    off, if that is in few places (``_WORKLIST_SHARES``), and in rounds of sweeps
     (lagged while they cut the residual, then windowed; forward and backward on open
     floors, ``_GENERATING_LAGGED_SWEEPS``). Each ``h`` is raised to at least 1 (a
     lagged sweep can leave less) and whatever residual ``r = max (z P h - h) / h`` it
     has, ``z' = z / (1 + r)`` makes it exact for the claim, so the bound needs no
     convergence, only ``z' > 1``. The work stops once the bound at the origin is below
-    ``ARRIVAL_TOLERANCE / 2``. (The lagged-ratio sweeps used before diverged on the
-    band's safest route: values of 1e142 and a residual of 1e10 after 2000 sweeps.)
+    ``ARRIVAL_TOLERANCE / 2``, or the residual at round-off (short routes: ``h`` exact
+    and the bound still above it; the wavefront does the rest). (The lagged-ratio
+    sweeps used before diverged on the band's safest route: values of 1e142 and a
+    residual of 1e10 after 2000 sweeps.)
     ``(None, 0)`` when no ``z' > 1`` is reached (``E[z^T]`` infinite or overflowing).
     """
     from navexplain.planning import kernels
@@ -642,19 +648,34 @@ def _generating_bound(numbering: _Numbering, steps: int,
     def enough(certified: np.ndarray, valid: float) -> bool:
         return valid > 0 and np.log(certified[here]) - valid * steps <= target
 
+    def finish() -> tuple[np.ndarray, float, float] | None:
+        """The worklist, at each of ``_WORKLIST_SHARES`` of the residual needed in turn.
+
+        That residual, for the current ``h`` at the origin: ``log h - (log z - log1p r)
+        steps = target``. Returns ``certify()`` after the last worklist run (None if
+        none ran: too many cells off, or no residual is small enough).
+        """
+        checked = None
+        for share in _WORKLIST_SHARES:
+            needed = np.expm1(log_growth - (np.log(max(values[here, 0], 1.0)) - target)
+                              / max(steps, 1))
+            if not needed > 0 or kernels.generating_worklist(
+                    numbering.neighbours, weights, stay, numbering.plain, values[:, 0],
+                    needed * share, int(_WORKLIST_MOST * values.shape[0]),
+                    int(_WORKLIST_SWEEPS * values.shape[0]),
+                    np.zeros(values.shape[0], np.bool_)) < 0:
+                break
+            checked = certify()
+            if enough(*checked[:2]):
+                break
+        return checked
+
     with np.errstate(over="ignore", invalid="ignore"):
-        # The residual at which the start's h at the origin would show the tail small
-        # enough; the worklist aims below it.
-        needed = np.expm1(log_growth - (np.log(values[here, 0]) - target) / max(steps, 1))
-        if needed > 0 and kernels.generating_worklist(
-                numbering.neighbours, weights, stay, numbering.plain, values[:, 0],
-                needed * _WORKLIST_SHARE, int(_WORKLIST_MOST * values.shape[0]),
-                int(_WORKLIST_SWEEPS * values.shape[0]),
-                np.zeros(values.shape[0], np.bool_)) >= 0:
-            certified, valid, last = certify()
-            if enough(certified, valid):
-                return certified, float(valid)
-        for _ in range(_GENERATING_ROUNDS):
+        checked = finish()
+        if checked is not None:
+            certified, valid, last = checked
+        for _ in range(0 if checked is not None and enough(certified, valid)
+                       else _GENERATING_ROUNDS):
             if lagged:
                 kernels.policy_sweeps(numbering.neighbours, weights, stay, no_cost, values,
                                       numbering.lagged, 0.0, _GENERATING_LAGGED_SWEEPS)
@@ -669,8 +690,13 @@ def _generating_bound(numbering: _Numbering, steps: int,
                                                0.0, _GENERATING_PASSES, False)
             certified, valid, residual = certify()
             lagged, last = lagged and residual < last, residual
-            if enough(certified, valid):
-                break
+            if enough(certified, valid) or residual <= ROUND_OFF:
+                break  # at round-off more rounds change nothing (random 400x400: 19 did)
+            checked = finish()
+            if checked is not None:
+                certified, valid, last = checked
+                if enough(certified, valid):
+                    break
     if not valid > 0:  # NaN (overflow) included
         return None, 0.0
     return certified, float(valid)

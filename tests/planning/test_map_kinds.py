@@ -320,6 +320,29 @@ def test_the_worklist_reaches_the_fixed_point_or_declines():
     assert not np.allclose(start, swept[:, 0], rtol=1e-3)  # the start was off
 
 
+def test_the_tail_bound_rounds_stop_at_round_off(monkeypatch):
+    # A route too short for the bound to be enough, even exact (random 200x200, safest:
+    # twice the nominal steps is 400): the rounds converge to round-off in a few, and
+    # more of them (24 in all, where they stopped at the cap) change nothing.
+    mdp = GridMDP(make_map("random", 200))
+    plan = solve(mdp, Objective.SAFEST, kernel=True)
+    route_statistics(mdp, plan.policy, kernel=True, guide=plan.values,
+                     crowd_weight=plan.crowd_weight)
+    steps = 2 * (len(nominal_route(mdp, plan.policy)) - 1)
+    numbering = statistics._numbering(mdp, plan.policy, plan.values)
+    bounds, counts = [], []
+    for round_off in (statistics.ROUND_OFF, -1.0):  # -1: never at round-off
+        monkeypatch.setattr(statistics, "ROUND_OFF", round_off)
+        rounds = _spy_on_rounds(monkeypatch)
+        bounds.append(statistics._generating_bound(numbering, steps, mdp.start))
+        counts.append(len(rounds))
+    assert counts[0] < counts[1] == statistics._GENERATING_ROUNDS, counts
+    origin = numbering.rank[mdp.start]
+    assert bounds[0][1] == pytest.approx(bounds[1][1], rel=1e-12)
+    assert bounds[0][0][origin] == pytest.approx(bounds[1][0][origin], rel=1e-12)
+    assert np.log(bounds[0][0][origin]) - bounds[0][1] * steps > np.log(ARRIVAL_TOLERANCE / 2)
+
+
 def _spy_on_rounds(monkeypatch) -> list[str]:
     """The names of the round kernels of ``_generating_bound`` called from now on."""
     called = []
