@@ -224,11 +224,17 @@ def lagged_then_windowed(lagged, windowed, residual, tolerance: float, values: n
     band's safest route the residual rises and falls (10, 7, 8, 10, 10) and the last
     values are the better start, whatever their residual says.
 
+    The lagged sweeps stop once no value changes by half the tolerance or by
+    ``round_off()`` (the residual that round-off of the current values alone can
+    leave), whichever is more, and a check at or below ``round_off()`` ends the
+    iteration: random 3000x3000, safest, values up to 1.3e4, 64 ulps of them 1.9e-10
+    against the tolerance of 1e-10; there the residual went 6e-11, 1e-10, 1.4e-10,
+    9e-11, ... sweep after sweep, and the last 16 sweeps (2.5 s) only shuffled it.
+
     The windows run until the residual is at most ``tolerance``. Their residual is not
     monotone (0.4, 2, 0.7, 1, 0.5 in the first passes on an open floor), so they stop
     early only at round-off: ``patience`` passes without a new smallest residual once it
-    is below ``round_off()`` (the residual that round-off of the current values alone
-    can leave), or after ``MAX_WINDOWED_PASSES``. Returns the last residual: above
+    is below ``round_off()``, or after ``MAX_WINDOWED_PASSES``. Returns the last residual: above
     ``tolerance`` only then, and callers state it in their error bounds.
     """
     reached = start = residual()
@@ -236,12 +242,15 @@ def lagged_then_windowed(lagged, windowed, residual, tolerance: float, values: n
     swept_lagged = lagged_first and reached > tolerance
     started = values.copy() if swept_lagged else values
     while swept_lagged and reached > tolerance:
-        lagged(tolerance / 2, LAGGED_SWEEPS_PER_CHECK)
+        floor = round_off()
+        lagged(max(tolerance / 2, floor), LAGGED_SWEEPS_PER_CHECK)
         current = residual()
         near = min(smallest, current) <= WINDOWED_BELOW
         slow = slow + 1 if near and current >= reached * LAGGED_NEAR_FALL else 0
         stalled = 0 if current < smallest else stalled + 1
         reached, smallest = current, min(smallest, current)
+        if current <= floor:  # as small as the arithmetic allows: done
+            return current
         if stalled >= LAGGED_PATIENCE or slow >= 2 or current > LAGGED_BLOWUP * start:
             break
     if swept_lagged and start < smallest:  # no check improved on the start: start again

@@ -27,10 +27,12 @@ is built: the neighbour table of ``GridMDP`` is the model.
 
 Stopping rule and error bound: iteration stops when the Bellman residual
 ``eps = max_s |(BV)(s) - V(s)|`` is at most ``tolerance`` (not when values stop
-changing). Every step costs at least 1, so a policy's expected number of steps is at most
-its cost, and (Bertsekas' SSP bounds with unit costs) ``V / (1 + eps) <= V* <= V / (1 -
-eps)``: the values are within a relative ``eps / (1 - eps)`` of the optimum, stated in
-``Plan.error_bound``.
+changing), or at round-off where the values are so large that round-off alone leaves
+more (``iteration.ROUND_OFF``: 64 ulps of the largest value, 1.9e-10 for the 1.3e4 of a
+random 3000x3000 map's safest values). Every step costs at least 1, so a policy's
+expected number of steps is at most its cost, and (Bertsekas' SSP bounds with unit
+costs) ``V / (1 + eps) <= V* <= V / (1 - eps)``: the values are within a relative
+``eps / (1 - eps)`` of the optimum, stated in ``Plan.error_bound``.
 
 Tie-break: the greedy policy takes the move with the smallest Q-value; moves whose Q-values
 are within ``GREEDY_TIE_TOLERANCE`` (relative) of the smallest count as tied, and the first

@@ -49,10 +49,12 @@ class Script:
         self.calls: list[str] = []
         self.values = np.zeros(1)  # each lagged check adds 1, each windowed pass 100
         self.checks = 0
+        self.change_tolerances: list[float] = []  # of the lagged checks
 
     def lagged(self, change_tolerance: float, max_sweeps: int) -> None:
         assert max_sweeps == LAGGED_SWEEPS_PER_CHECK
         self.calls.append("lagged")
+        self.change_tolerances.append(change_tolerance)
         self.values += 1
 
     def windowed(self, change_tolerance: float, max_passes: int) -> None:
@@ -104,6 +106,21 @@ def test_close_to_the_fixed_point_lagged_sweeps_must_fall_tenfold_a_check():
     script = Script(0.3, 0.6, 4e-4, 9e-10, 2e-11)
     assert script.run() == 2e-11
     assert script.calls == ["lagged"] * 4
+
+
+def test_lagged_sweeps_end_at_round_off():
+    # Values up to 1.3e4 (random 3000x3000, safest): 64 ulps of them are 1.9e-10, above
+    # the tolerance of 1e-10, and sweep after sweep the residual went 6e-11, 1e-10,
+    # 1.4e-10, 9e-11, ... (16 sweeps, 2.5 s, for a check that landed below 1e-10 by
+    # luck). A check at round-off ends the iteration, windows and all, and the sweeps
+    # stop once no value changes by round-off (half the tolerance, where that is more).
+    script = Script(90.0, 1e-3, 1.4e-10, 1e-11)
+    assert script.run(round_off=2e-10) == 1.4e-10
+    assert script.calls == ["lagged"] * 2
+    assert script.change_tolerances == [2e-10, 2e-10]
+    script = Script(90.0, 1e-3, 1e-11)
+    assert script.run(round_off=1e-12) == 1e-11
+    assert script.change_tolerances == [5e-11, 5e-11]
 
 
 def test_a_start_below_one_does_not_count_as_close_to_the_fixed_point():
