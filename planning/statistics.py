@@ -309,7 +309,9 @@ def _new_numbering(mdp: GridMDP, policy: np.ndarray,
 
     tables = slip_tables(mdp.transition_model)
     proper = np.empty(mdp.num_cells, dtype=np.bool_)
-    kernels.proper_cells(mdp.neighbours, tables.weights, policy, mdp.destination, proper)
+    if guide is None or not kernels.descending_cells(mdp.neighbours, tables.weights, policy,
+                                                     guide, mdp.destination, proper):
+        kernels.proper_cells(mdp.neighbours, tables.weights, policy, mdp.destination, proper)
     if guide is not None:
         cells = np.flatnonzero(proper & (np.arange(mdp.num_cells) != mdp.destination))
         order = np.concatenate(([mdp.destination],

@@ -154,3 +154,37 @@ def test_the_coupling_codes_lag_later_neighbours_unless_too_much_would_stay():
                                      policy, lagged, codes)
             assert codes[1] == 16 * move + mask
             assert codes[2] == 16 * MOVES.index(Action.WEST) + (north | south | east)
+
+
+@pytest.mark.parametrize("kind", ["random", "band", "maze"])
+def test_a_policy_that_descends_its_guide_is_proper_where_it_acts(kind):
+    # A plan's greedy policy moves each cell to a neighbour of smaller value, and its
+    # slips stay among acting cells: proper everywhere it acts, in one pass, as the
+    # reverse searches find. A policy that does not descend (one cell turned back: a
+    # loop) or whose slips may end where it does not act is left to the searches.
+    mdp = GridMDP(make_map(kind, 60))
+    plan = solve(mdp, Objective.SAFEST, kernel=True)
+    weights = slip_tables(mdp.transition_model).weights
+    searched = np.empty(mdp.num_cells, dtype=np.bool_)
+    kernels.proper_cells(mdp.neighbours, weights, plan.policy, mdp.destination, searched)
+    descended = np.empty(mdp.num_cells, dtype=np.bool_)
+    assert kernels.descending_cells(mdp.neighbours, weights, plan.policy, plan.values,
+                                    mdp.destination, descended)
+    assert np.array_equal(descended, searched) and searched.sum() > mdp.num_cells // 3
+    turned = plan.policy.copy()
+    cell = nominal_route(mdp, plan.policy)[1].cell
+    turned[cell] = int(Action(int(turned[cell])).back)
+    untouched = np.zeros(mdp.num_cells, dtype=np.bool_)
+    assert not kernels.descending_cells(mdp.neighbours, weights, turned, plan.values,
+                                        mdp.destination, untouched)
+    assert not untouched.any()
+    dropped = plan.policy.copy()  # a cell on the route without an action: a dead end
+    dropped[cell] = -1
+    assert not kernels.descending_cells(mdp.neighbours, weights, dropped, plan.values,
+                                        mdp.destination, untouched)
+    guided = policy_values(mdp, turned, np.ones(mdp.num_cells), kernel=True,
+                           guide=plan.values)
+    exact = policy_values(mdp, turned, np.ones(mdp.num_cells), kernel=False)
+    assert np.array_equal(np.isfinite(guided), np.isfinite(exact))
+    proper = np.isfinite(exact)
+    assert guided[proper] == pytest.approx(exact[proper], rel=1e-8)
