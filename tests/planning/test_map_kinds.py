@@ -150,6 +150,18 @@ def test_the_statistics_sweep_the_total_only_when_the_guide_is_off(monkeypatch, 
         assert statistics.expected_crowded == pytest.approx(crowded, rel=1e-9, abs=1e-12)
 
 
+def planned_route(kind, size, objective=Objective.SAFEST):
+    """``(mdp, plan, steps, numbering)``: a compiled plan on the ``kind`` map of ``size``
+    with its statistics evaluated (so the memo holds its expected steps), twice its
+    nominal steps, and the numbering of its policy."""
+    mdp = GridMDP(make_map(kind, size))
+    plan = solve(mdp, objective, kernel=True)
+    route_statistics(mdp, plan.policy, kernel=True, guide=plan.values,
+                     crowd_weight=plan.crowd_weight)
+    steps = 2 * (len(nominal_route(mdp, plan.policy)) - 1)
+    return mdp, plan, steps, statistics._numbering(mdp, plan.policy, plan.values)
+
+
 def checked_arrival(mdp, policy, values, steps):
     """The compiled arrival (guided by ``values``) and the full propagation's, checked to
     agree within the compiled one's error bound."""
@@ -186,11 +198,7 @@ def test_the_tail_bound_ends_the_wavefront_early_on_a_long_route():
 def test_the_expected_steps_bound_the_tail_after_the_statistics(kind):
     # After route_statistics, arrival bounds E[z^T] by exp(a E[steps]) (a supersolution)
     # instead of solving for it; the answer must match the full propagation.
-    mdp = GridMDP(make_map(kind, 45))
-    plan = solve(mdp, Objective.SHORTEST, kernel=True)
-    route_statistics(mdp, plan.policy, kernel=True, guide=plan.values,
-                     crowd_weight=plan.crowd_weight)
-    steps = 2 * (len(nominal_route(mdp, plan.policy)) - 1)
+    mdp, plan, steps, _ = planned_route(kind, 45, Objective.SHORTEST)
     fast, _ = checked_arrival(mdp, plan.policy, plan.values, steps)
     assert 0.0 < fast.error_bound <= ARRIVAL_TOLERANCE
 
@@ -199,11 +207,7 @@ def test_a_supersolution_scale_never_claims_the_growth_it_was_told_is_enough():
     # supersolution_growth returns the largest log z a scale allows; told the least one
     # the caller can use, it may stop at the first cell that rules that out, with a value
     # between the true one and that least one, and never claims more.
-    mdp = GridMDP(make_map("band", 45))
-    plan = solve(mdp, Objective.SHORTEST, kernel=True)
-    route_statistics(mdp, plan.policy, kernel=True, guide=plan.values,
-                     crowd_weight=plan.crowd_weight)
-    numbering = statistics._numbering(mdp, plan.policy, plan.values)
+    _, _, _, numbering = planned_route("band", 45, Objective.SHORTEST)
     tables, steps = numbering.tables, statistics._memo_steps(numbering)
 
     def growth(scale, enough):
@@ -279,12 +283,7 @@ def test_the_tail_bound_is_solved_only_where_it_is_off(monkeypatch):
         return calls[-1]
 
     monkeypatch.setattr(kernels, "generating_worklist", spy)
-    mdp = GridMDP(make_map("band", 400))
-    plan = solve(mdp, Objective.SAFEST, kernel=True)
-    route_statistics(mdp, plan.policy, kernel=True, guide=plan.values,
-                     crowd_weight=plan.crowd_weight)
-    steps = 2 * (len(nominal_route(mdp, plan.policy)) - 1)
-    numbering = statistics._numbering(mdp, plan.policy, plan.values)
+    mdp, plan, steps, numbering = planned_route("band", 400)
     rounds = _spy_on_rounds(monkeypatch)
     bound, log_growth = assert_tail_bound(mdp, plan, numbering, steps)
     assert len(calls) == 1 and 0 < calls[0] < numbering.order.size and not rounds
@@ -295,11 +294,7 @@ def test_the_tail_bound_is_solved_only_where_it_is_off(monkeypatch):
 def test_the_worklist_reaches_the_fixed_point_or_declines():
     # Sweeps of the flagged cells alone end where whole sweeps do; with more cells off
     # than it may take, the worklist changes nothing and says so (-1).
-    mdp = GridMDP(make_map("band", 60))
-    plan = solve(mdp, Objective.SAFEST, kernel=True)
-    route_statistics(mdp, plan.policy, kernel=True, guide=plan.values,
-                     crowd_weight=plan.crowd_weight)
-    numbering = statistics._numbering(mdp, plan.policy, plan.values)
+    _, _, _, numbering = planned_route("band", 60)
     growth = np.exp(0.01)
     weights = numbering.tables.weights * growth
     stay = numbering.tables.stay_probability * growth
@@ -324,12 +319,7 @@ def test_the_tail_bound_rounds_stop_at_round_off(monkeypatch):
     # A route too short for the bound to be enough, even exact (random 200x200, safest:
     # twice the nominal steps is 400): the rounds converge to round-off in a few, and
     # more of them (24 in all, where they stopped at the cap) change nothing.
-    mdp = GridMDP(make_map("random", 200))
-    plan = solve(mdp, Objective.SAFEST, kernel=True)
-    route_statistics(mdp, plan.policy, kernel=True, guide=plan.values,
-                     crowd_weight=plan.crowd_weight)
-    steps = 2 * (len(nominal_route(mdp, plan.policy)) - 1)
-    numbering = statistics._numbering(mdp, plan.policy, plan.values)
+    mdp, _, steps, numbering = planned_route("random", 200)
     bounds, counts = [], []
     for round_off in (statistics.ROUND_OFF, -1.0):  # -1: never at round-off
         monkeypatch.setattr(statistics, "ROUND_OFF", round_off)
@@ -361,12 +351,7 @@ def test_the_tail_bound_sweeps_both_ways_beside_a_watershed(monkeypatch):
     # needs in a seventh of the windowed rounds' cell updates at 400x400 (1000x1000:
     # 0.4 s against 1.5 s). That the bound holds is test_the_solved_tail_bound_is_a_
     # supersolution's (the band at 29x29 takes the same rounds).
-    mdp = GridMDP(make_map("band", 400))
-    plan = solve(mdp, Objective.SAFEST, kernel=True)
-    route_statistics(mdp, plan.policy, kernel=True, guide=plan.values,
-                     crowd_weight=plan.crowd_weight)
-    steps = 2 * (len(nominal_route(mdp, plan.policy)) - 1)
-    numbering = statistics._numbering(mdp, plan.policy, plan.values)
+    mdp, _, steps, numbering = planned_route("band", 400)
     assert numbering.windows_first
     assert statistics._supersolution_bound(numbering, steps, mdp.start)[0] is None
     monkeypatch.setattr(statistics, "_WORKLIST_MOST", 0)  # the rounds alone
