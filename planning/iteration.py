@@ -234,8 +234,8 @@ def lagged_then_windowed(lagged, windowed, residual, tolerance: float, values: n
     The windows run until the residual is at most ``tolerance``. Their residual is not
     monotone (0.4, 2, 0.7, 1, 0.5 in the first passes on an open floor), so they stop
     early only at round-off: ``patience`` passes without a new smallest residual once it
-    is below ``round_off()``, or after ``MAX_WINDOWED_PASSES``. Returns the last residual: above
-    ``tolerance`` only then, and callers state it in their error bounds.
+    is below ``round_off()``, or after ``MAX_WINDOWED_PASSES``. Returns the last
+    residual: above ``tolerance`` only then, and callers state it in their error bounds.
     """
     reached = start = residual()
     smallest, stalled, slow = np.inf, 0, 0  # smallest: of the checks, not the start

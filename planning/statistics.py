@@ -353,8 +353,8 @@ def _kernel_policy_values(mdp: GridMDP, policy: np.ndarray, entry_costs: Sequenc
     Gauss-Seidel sweeps until the relative residual ``max |T_pi x - x| / max(1, max x)``
     (maximum over all columns, relative to the largest value of any) is below
     ``_KERNEL_RESIDUAL_TOLERANCE`` (or stalls at round-off; the scale at least
-    ``least_scale``): lagged sweeps while they
-    make progress, windowed ones to finish (``iteration.lagged_then_windowed``).
+    ``least_scale``): lagged sweeps while they make progress, windowed ones to finish
+    (``iteration.lagged_then_windowed``).
     Returns ``(num_cells, k)``.
     """
     numbering = _numbering(mdp, policy, guide)
@@ -452,11 +452,11 @@ def route_statistics(mdp: GridMDP, policy: np.ndarray, cell: int | None = None,
     the plan's error bound (from 0, the slow sweeps of a long maze left 2.7e-10 between
     them at 1000x1000). The total is swept too only where it fails the evaluation's
     residual bound as it stands (``_fixed_point``); a plan's values pass, and one
-    column instead of two cut the band's safest statistics at 1000x1000 from 0.89-0.96 s
-    to 0.74-0.79 s. The pass evaluates ``w E[crowded]``, relative to the total's largest value,
-    so that E[crowded] converges to ``w`` times the total's absolute precision, which
-    the difference needs (at the total's own, E[steps] of the band's safest route at
-    400x400 was 6e-10 off, relative, and E[crowded] 8e-7).
+    column instead of two cut the band's safest statistics at 1000x1000 from
+    0.89-0.96 s to 0.74-0.79 s. The pass evaluates ``w E[crowded]``, relative to the
+    total's largest value, so that E[crowded] converges to ``w`` times the total's
+    absolute precision, which the difference needs (at the total's own, E[steps] of the
+    band's safest route at 400x400 was 6e-10 off, relative, and E[crowded] 8e-7).
     """
     cell = mdp.start if cell is None else int(cell)
     if use_kernel(mdp.num_cells, kernel):
