@@ -406,9 +406,10 @@ def _converge(numbering: _Numbering, cost: np.ndarray, after: np.ndarray,
         # small expectation beside a large one (E[crowded] beside the total cost) needs
         # no more absolute precision than the large one has (the band's safest policy at
         # 1000x1000 took 44 windowed passes at a scale of its own, 8 at the total's).
-        largest[0] = max(least_scale, kernels.policy_residuals(neighbours, tables.weights,
-                                                       tables.stay_probability, cost, after,
-                                                       numbering.moves, residuals))
+        largest[0] = max(least_scale,
+                         kernels.policy_residuals(neighbours, tables.weights,
+                                                  tables.stay_probability, cost, after,
+                                                  numbering.moves, residuals))
         return float(residuals.max()) / scale()
 
     lagged_then_windowed(lagged, windowed, relative_residual, _KERNEL_RESIDUAL_TOLERANCE,
