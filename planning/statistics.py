@@ -673,28 +673,28 @@ def _generating_bound(numbering: _Numbering, steps: int,
                 break
         return checked
 
+    certified, valid = None, np.nan
     with np.errstate(over="ignore", invalid="ignore"):
-        checked = finish()
-        if checked is not None:
-            certified, valid, last = checked
-        for _ in range(0 if checked is not None and enough(certified, valid)
-                       else _GENERATING_ROUNDS):
-            if lagged:
-                kernels.policy_sweeps(numbering.neighbours, weights, stay, no_cost, values,
-                                      numbering.lagged, 0.0, _GENERATING_LAGGED_SWEEPS)
-            elif numbering.windows_first:
-                kernels.symmetric_policy_sweeps(numbering.neighbours, weights, stay, no_cost,
-                                                values, numbering.plain, 1)
-            else:
-                # Not lagged beyond the windows: 13 rounds instead of 14 on the band's
-                # safest route at 1000x1000, each slower.
-                kernels.windowed_policy_sweeps(numbering.neighbours, weights, stay, no_cost,
-                                               values, numbering.plain, numbering.bounds,
-                                               0.0, _GENERATING_PASSES, False)
-            certified, valid, residual = certify()
-            lagged, last = lagged and residual < last, residual
-            if enough(certified, valid) or residual <= ROUND_OFF:
-                break  # at round-off more rounds change nothing (random 400x400: 19 did)
+        for swept in range(_GENERATING_ROUNDS + 1):  # the worklist alone first, then rounds
+            if swept:
+                if lagged:
+                    kernels.policy_sweeps(numbering.neighbours, weights, stay, no_cost,
+                                          values, numbering.lagged, 0.0,
+                                          _GENERATING_LAGGED_SWEEPS)
+                elif numbering.windows_first:
+                    kernels.symmetric_policy_sweeps(numbering.neighbours, weights, stay,
+                                                    no_cost, values, numbering.plain, 1)
+                else:
+                    # Not lagged beyond the windows: 13 rounds instead of 14 on the band's
+                    # safest route at 1000x1000, each slower.
+                    kernels.windowed_policy_sweeps(numbering.neighbours, weights, stay,
+                                                   no_cost, values, numbering.plain,
+                                                   numbering.bounds, 0.0, _GENERATING_PASSES,
+                                                   False)
+                certified, valid, residual = certify()
+                lagged, last = lagged and residual < last, residual
+                if enough(certified, valid) or residual <= ROUND_OFF:
+                    break  # at round-off more rounds change nothing (random 400x400: 19 did)
             checked = finish()
             if checked is not None:
                 certified, valid, last = checked
