@@ -270,12 +270,23 @@ def assert_tail_bound(mdp, plan, numbering, steps):
     return bound, log_growth
 
 
-def test_the_tail_bound_is_solved_only_where_it_is_off(monkeypatch):
+@pytest.mark.parametrize(("kind", "size", "shares", "worklists", "rounds"),
+                         [("band", 400, None, 1, []),
+                          ("random", 600, None, 2, ["policy_sweeps"]),
+                          ("random", 600, (2.0, 0.25), 3, ["policy_sweeps"])],
+                         ids=["band", "random", "random-two-shares"])
+def test_the_tail_bound_is_solved_only_where_it_is_off(monkeypatch, kind, size, shares,
+                                                        worklists, rounds):
     # From exp(a E[steps]) the error of E[z^T] on the band map's safest route lies
     # beside the watershed in the crowd, where a rare slip leads the long way round:
     # sweeps of those cells alone (and of the neighbours their changes reach) certify
     # the bound the origin needs in a fraction of one sweep's worth of updates, with
-    # no rounds of whole sweeps.
+    # no rounds of whole sweeps. On a random map the error starts all over (the
+    # worklist declines, -1); after one lagged round it is in few places, and the
+    # worklist finishes there. Aiming at twice the residual the bound needs leaves it
+    # short, and the next share finishes the job without another round.
+    if shares is not None:
+        monkeypatch.setattr(statistics, "_WORKLIST_SHARES", shares)
     worklist, calls = kernels.generating_worklist, []
 
     def spy(*arguments):
@@ -283,10 +294,13 @@ def test_the_tail_bound_is_solved_only_where_it_is_off(monkeypatch):
         return calls[-1]
 
     monkeypatch.setattr(kernels, "generating_worklist", spy)
-    mdp, plan, steps, numbering = planned_route("band", 400)
-    rounds = _spy_on_rounds(monkeypatch)
+    mdp, plan, steps, numbering = planned_route(kind, size)
+    swept = _spy_on_rounds(monkeypatch)
     bound, log_growth = assert_tail_bound(mdp, plan, numbering, steps)
-    assert len(calls) == 1 and 0 < calls[0] < numbering.order.size and not rounds
+    assert len(calls) == worklists and swept == rounds, (calls, swept)
+    declined = len(rounds)  # at the start, where a round comes first
+    assert calls[:declined] == [-1] * declined
+    assert all(0 < call < numbering.order.size for call in calls[declined:])
     origin = numbering.rank[mdp.start]
     assert np.log(bound[origin]) - log_growth * steps <= np.log(ARRIVAL_TOLERANCE / 2)
 
