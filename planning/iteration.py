@@ -194,7 +194,7 @@ def in_grid_order(rows: np.ndarray, rank: np.ndarray) -> np.ndarray:
 
 def lagged_then_windowed(lagged, windowed, residual, tolerance: float, values: np.ndarray,
                          round_off=lambda: 0.0, patience: int = 4,
-                         lagged_first: bool = True) -> float:
+                         lagged_first: bool = True, renumber=None) -> float:
     """Converge with lagged sweeps while they make progress, then with windowed ones.
 
     ``lagged(change_tolerance, max_sweeps)`` runs lagged sweeps (see ``kernels``);
@@ -216,6 +216,13 @@ def lagged_then_windowed(lagged, windowed, residual, tolerance: float, values: n
 
     ``lagged_first=False`` skips the lagged sweeps: the windows start at once (for the
     solver on open floors, see ``windows_first``).
+
+    ``renumber()``, if given, is called once, after the first lagged check if it
+    improved on the start: it numbers the cells anew by their values and returns the
+    array the sweeps update from then on (the start is not needed again: a check has
+    improved on it). For the solver on crowded maps, whose first order, from costs that
+    leave out where slips lead, is off where the values are (random 1000x1000, safest:
+    57 -> 41 sweeps; 300x300: a quarter fewer).
 
     ``values``: the array the sweeps update in place; where no lagged check improved on
     the start's residual, the windows start from the start's values (on a 2000x2000
@@ -245,7 +252,7 @@ def lagged_then_windowed(lagged, windowed, residual, tolerance: float, values: n
         floor = round_off()
         lagged(max(tolerance / 2, floor), LAGGED_SWEEPS_PER_CHECK)
         current = residual()
-        near = min(smallest, current) <= WINDOWED_BELOW
+        first, near = smallest == np.inf, min(smallest, current) <= WINDOWED_BELOW
         slow = slow + 1 if near and current >= reached * LAGGED_NEAR_FALL else 0
         stalled = 0 if current < smallest else stalled + 1
         reached, smallest = current, min(smallest, current)
@@ -253,6 +260,8 @@ def lagged_then_windowed(lagged, windowed, residual, tolerance: float, values: n
             return current
         if stalled >= LAGGED_PATIENCE or slow >= 2 or current > LAGGED_BLOWUP * start:
             break
+        if first and renumber is not None and current < start:  # the start is not needed
+            values, started = renumber(), None
     if swept_lagged and start < smallest:  # no check improved on the start: start again
         values[...] = started
         reached = residual()  # the start's again, and what the callers read with it

@@ -18,12 +18,14 @@ distances; large maps (``KERNEL_MIN_CELLS``) use Gauss-Seidel sweeps in a compil
 relaxed deterministic problem (breadth-first distances over the expected progress per
 step where no cell costs anything to enter; Dijkstra on the expected one-step costs
 otherwise), in the order of those costs, with the cells renumbered in that order
-(forward sweeps): lagged sweeps first, then, renumbered in the order of their values,
-plain sweeps window by window to finish (``iteration.lagged_then_windowed``); on open
-floors (their irregular cells along a few lines: the map's edges, a crowd's edges) the
-windows start at once (``windows_first``), and where values jump between neighbours
-they lag the neighbours beyond them (``kernels.windowed_sweeps``). No transition matrix
-is built: the neighbour table of ``GridMDP`` is the model.
+(forward sweeps): lagged sweeps first (renumbered in the order of their values after
+the first 16 where cells cost to enter: the relaxed costs leave out where slips lead),
+then, renumbered in the order of their values, plain sweeps window by window to
+finish (``iteration.lagged_then_windowed``); on open floors (their irregular cells
+along a few lines: the map's edges, a crowd's edges) the windows start at once
+(``windows_first``), and where values jump between neighbours they lag the neighbours
+beyond them (``kernels.windowed_sweeps``). No transition matrix is built: the neighbour
+table of ``GridMDP`` is the model.
 
 Stopping rule and error bound: iteration stops when the Bellman residual
 ``eps = max_s |(BV)(s) - V(s)|`` is at most ``tolerance`` (not when values stop
@@ -282,7 +284,8 @@ def _kernel_iteration(mdp: GridMDP, weight: float,
                                        1.0 + entry_cost, progress, values, order)
         order = order[:count]
     _reachable(mdp, np.isfinite(values))  # the destination first; its value stays 0
-    numbered = _Numbered(mdp, order, entry_cost, START_ABOVE * values[order] + entry_cost[order])
+    numbered = _Numbered.of_grid(mdp, order, entry_cost,
+                                START_ABOVE * values[order] + entry_cost[order])
     side = model.probability(SlipKind.LEFT)
     equal_split = (model.left_weight == model.right_weight == model.back_weight
                    and model.success_probability > side)
@@ -300,11 +303,16 @@ def _kernel_iteration(mdp: GridMDP, weight: float,
     def windowed(change_tolerance: float, max_passes: int) -> None:
         nonlocal numbered
         if numbered.bounds is None:  # the lagged sweeps are done: order by their values
-            numbered = numbered.renumbered(mdp, entry_cost, level_width(distances))
+            numbered = numbered.renumbered(level_width(distances))
         kernels.windowed_sweeps(numbered.neighbours, tables.weights, tables.stay_probability,
                                 side if equal_split else -1.0, numbered.cost, numbered.after,
                                 numbered.bounds, change_tolerance, max_passes,
                                 numbered.lag_beyond)
+
+    def renumber() -> np.ndarray:
+        nonlocal numbered
+        numbered = numbered.renumbered()
+        return numbered.after
 
     no_q_values = np.empty((0, 4))
 
@@ -318,7 +326,8 @@ def _kernel_iteration(mdp: GridMDP, weight: float,
                                     numbered.after,
                                     lambda: ROUND_OFF * float(numbered.after.max()),
                                     lagged_first=not windows_first(numbered.neighbours,
-                                                                   numbered.cost))
+                                                                   numbered.cost),
+                                    renumber=renumber if entry_cost.any() else None)
     q_values = np.full((mdp.num_cells, 4), np.inf)
     bellman_residual(q_values)  # the same residual, now with the Q-values (grid order)
     q_values[mdp.destination] = 0.0
@@ -338,38 +347,67 @@ class _Numbered:
     (``iteration.reaches_beyond_windows``).
     """
 
-    def __init__(self, mdp: GridMDP, order: np.ndarray, entry_cost: np.ndarray,
-                 after: np.ndarray, bounds: np.ndarray | None = None) -> None:
-        from navexplain.planning import kernels
-
-        self.rank = np.full(mdp.num_cells, -1, dtype=np.int32)
-        self.rank[order] = np.arange(order.size, dtype=np.int32)
-        self.order, self.after = order, after
-        self.neighbours = np.empty((order.size, 4), dtype=np.int32)
-        kernels.renumbered_neighbours(mdp.neighbours, order, self.rank, self.neighbours)
-        self.cost = entry_cost[order]
+    def __init__(self, rank: np.ndarray, order: np.ndarray, neighbours: np.ndarray,
+                 cost: np.ndarray, after: np.ndarray) -> None:
+        self.rank, self.order, self.neighbours = rank, order, neighbours
+        self.cost, self.after = cost, after
         self.bounds, self.lag_beyond = None, False
-        if bounds is not None:
-            self._window(bounds)
+
+    @classmethod
+    def of_grid(cls, mdp: GridMDP, order: np.ndarray, entry_cost: np.ndarray,
+                after: np.ndarray) -> _Numbered:
+        """The cells ``order`` of ``mdp`` numbered in that order, ``after`` already so."""
+        rank = _positions(order, mdp.num_cells)
+        return cls(rank, order, _renumbered_table(mdp.neighbours, order, rank),
+                   entry_cost[order], after)
 
     def _window(self, bounds: np.ndarray) -> None:
         """Set the windows, and whether they lag the neighbours beyond them."""
         self.bounds, self.lag_beyond = bounds, reaches_beyond_windows(self.neighbours, bounds)
 
-    def renumbered(self, mdp: GridMDP, entry_cost: np.ndarray, width: float) -> _Numbered:
+    def renumbered(self, width: float | None = None) -> _Numbered:
         """The same cells numbered by their current values (destination first).
 
-        ``width``: the mean cells per breadth-first level (for the windows). Where the
-        values are in order already (the start of windows on an open floor), only the
-        windows are new: the same arrays, not a sort and a copy.
+        ``width``: the mean cells per breadth-first level, for the windows (None: no
+        windows). Where the values are in order already (the start of windows on an
+        open floor), only the windows are new: the same arrays, not a sort and a copy.
+        The new table comes from this one (its rows nearly in the new order, so read
+        almost in sequence), not from the grid's: 8 ms against 45 at 1000x1000.
         """
         values = self.after - self.cost
-        bounds = window_bounds(values.size, width)
+        bounds = None if width is None else window_bounds(values.size, width)
         if (values[2:] >= values[1:-1]).all():
-            self._window(bounds)
-            return self
-        ranked = np.concatenate(([0], 1 + np.argsort(values[1:])))
-        return _Numbered(mdp, self.order[ranked], entry_cost, self.after[ranked], bounds)
+            renumbered = self
+        else:
+            ranked = np.concatenate(([0], 1 + np.argsort(values[1:])))
+            order = self.order[ranked]
+            table = _renumbered_table(self.neighbours, ranked, _positions(ranked, ranked.size))
+            renumbered = _Numbered(_positions(order, self.rank.size), order, table,
+                                   self.cost[ranked], self.after[ranked])
+        if bounds is not None:
+            renumbered._window(bounds)
+        return renumbered
+
+
+def _positions(order: np.ndarray, count: int) -> np.ndarray:
+    """``position[order[i]] = i`` over ``count`` entries, -1 where ``order`` leaves one out."""
+    position = np.full(count, -1, dtype=np.int32)
+    position[order] = np.arange(order.size, dtype=np.int32)
+    return position
+
+
+def _renumbered_table(neighbours: np.ndarray, order: np.ndarray,
+                      position: np.ndarray) -> np.ndarray:
+    """The rows ``order`` of ``neighbours``, renumbered in that order.
+
+    ``position``: the inverse of ``order`` (``_positions``); see
+    ``kernels.renumbered_neighbours``.
+    """
+    from navexplain.planning import kernels
+
+    table = np.empty((order.size, 4), dtype=np.int32)
+    kernels.renumbered_neighbours(neighbours, order, position, table)
+    return table
 
 
 def _q_values(mdp: GridMDP, values: np.ndarray, weight: float,
@@ -384,7 +422,8 @@ def _q_values(mdp: GridMDP, values: np.ndarray, weight: float,
 
 def _greedy(mdp: GridMDP, q_values: np.ndarray, reachable: np.ndarray) -> np.ndarray:
     """The greedy policy with the module's tie-break (first tied move in MOVES order)."""
-    best = q_values.min(axis=1, keepdims=True)
+    north, south, east, west = q_values.T  # four columns: 8 ms against 42 for min(axis=1)
+    best = np.minimum(np.minimum(north, south), np.minimum(east, west))[:, None]
     tied = q_values <= best + GREEDY_TIE_TOLERANCE * np.maximum(1.0, np.abs(best))
     policy = np.argmax(tied, axis=1).astype(np.int8)  # first tied move in MOVES order
     policy[~reachable] = _NO_ACTION

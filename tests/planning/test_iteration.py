@@ -143,6 +143,26 @@ def test_where_no_check_improves_on_the_start_the_windows_start_from_it():
     assert script.values[0] == 200
 
 
+def test_the_cells_are_renumbered_once_after_a_first_check_that_improves_on_the_start():
+    renumbered = []
+
+    def renumber() -> np.ndarray:
+        renumbered.append(len(script.calls))
+        return np.zeros(1)
+
+    script = Script(30.0, 3.0, 1.0, 1e-11)
+    assert lagged_then_windowed(script.lagged, script.windowed, script.residual, 1e-10,
+                                script.values, renumber=renumber) == 1e-11
+    assert renumbered == [1] and script.calls == ["lagged"] * 3
+    # A first check above the start keeps the start's numbering: the windows may have
+    # to start from it again (see the test above).
+    renumbered.clear()
+    script = Script(0.1, 10.0, 3.0, 1e-11)
+    lagged_then_windowed(script.lagged, script.windowed, script.residual, 1e-10,
+                         script.values, renumber=renumber)
+    assert renumbered == []
+
+
 def test_a_lagged_check_far_above_the_start_hands_over_to_the_windows_at_once():
     # The policy evaluation of the band's shortest route: 3.8e-4 at the start, 0.11 after
     # one lagged check (a transient the lagged sweeps amplify); the windows start from
@@ -333,6 +353,43 @@ def test_starting_above_the_optimum_takes_fewer_sweeps_on_crowded_maps(monkeypat
         finite = np.isfinite(values[1.0, seed])
         assert values[chosen, seed][finite] == pytest.approx(values[1.0, seed][finite],
                                                              rel=1e-9)
+
+
+def test_renumbering_by_the_values_after_a_check_takes_fewer_sweeps_on_crowded_maps(
+        monkeypatch):
+    # Dijkstra's relaxed costs leave out where slips lead, so on crowded maps their order
+    # is off where the values are; 16 sweeps later the values know better. The same
+    # fixed point; the shortest objective (breadth-first order, no crowd costs) is never
+    # renumbered.
+    sweeps = []
+    equal_split_sweeps, schedule = kernels.equal_split_sweeps, solver.lagged_then_windowed
+
+    def spy(*arguments):
+        sweeps.append(equal_split_sweeps(*arguments))
+        return sweeps[-1]
+
+    def never_renumbered(*arguments, **options):
+        return schedule(*arguments, **{**options, "renumber": None})
+
+    monkeypatch.setattr(kernels, "equal_split_sweeps", spy)
+    for objective in (Objective.SAFEST, Objective.SHORTEST):
+        counts, first = {}, {}
+        for renumbered in (True, False):
+            monkeypatch.setattr(solver, "lagged_then_windowed",
+                                schedule if renumbered else never_renumbered)
+            counts[renumbered] = 0
+            for seed in range(3):
+                mdp = GridMDP(make_map("random", 300, seed))
+                sweeps.clear()
+                plan = solve(mdp, objective, kernel=True)
+                counts[renumbered] += sum(sweeps)
+                finite = np.isfinite(plan.values)
+                values = first.setdefault(seed, plan.values)
+                assert plan.values[finite] == pytest.approx(values[finite], rel=1e-9)
+        if objective is Objective.SAFEST:
+            assert counts[True] <= 0.85 * counts[False], counts
+        else:
+            assert counts[True] == counts[False], counts
 
 
 def _scattered_crowds(size: int, share: float) -> GridMap:
