@@ -1,7 +1,5 @@
 """``python -m navexplain``: the navexplain command line."""
 
-import sys
+from navexplain.sim.cli import console_main
 
-from navexplain.sim.cli import main
-
-sys.exit(main())
+console_main()

@@ -12,18 +12,22 @@ error is one line of at most about 300 characters (long names in it are shortene
 from __future__ import annotations
 
 import argparse
+import atexit
 import contextlib
 import errno
 import importlib
 import os
 import sys
+import threading
+from typing import NoReturn
 
 from navexplain import __version__
 from navexplain.planning.errors import NavexplainError, shortened
 from navexplain.sim.cli.streams import Terminated, repair_standard_streams, stop_signals_interrupt
 from navexplain.sim.output import write_error
 
-__all__ = ["COMMANDS", "LINE_LIMIT", "build_parser", "error_line", "main", "one_line"]
+__all__ = ["COMMANDS", "LINE_LIMIT", "build_parser", "console_main", "error_line", "main",
+           "one_line"]
 
 #: The commands, in the order ``--help`` lists them.
 COMMANDS = ("plan", "explain", "ask", "chat", "run", "demo", "execute", "calibrate", "identify",
@@ -143,6 +147,27 @@ def main(argv: list[str] | None = None) -> int:
             _say(error_line("navexplain", f"{type(error).__name__}: {error}", "internal error",
                             " (set NAVEXPLAIN_DEBUG=1 for a traceback)"))
             return EXIT_FAILURE
+
+
+def console_main() -> NoReturn:
+    """The ``navexplain`` program (console script, ``python -m navexplain``): ``main()``, exit.
+
+    Once the command is done, the atexit handlers run and the standard streams are
+    flushed, and the process ends without the interpreter's teardown (``os._exit``):
+    with Numba's compiled kernels loaded that teardown took 0.18-0.3 s (LLVM's and
+    Numba's objects freed one by one), more than planning a 500x500 map. Nothing of ours
+    needs it: files are written and closed in ``with`` blocks, a run folder's lock goes
+    with the process. Where threads other than the main one still run (none of our
+    commands leaves one), the ordinary exit waits for them instead.
+    """
+    code = main()
+    if threading.active_count() > 1:
+        sys.exit(code)
+    atexit._run_exitfuncs()
+    for stream in (sys.stdout, sys.stderr):
+        with contextlib.suppress(OSError, ValueError, AttributeError):
+            stream.flush()
+    os._exit(code)
 
 
 #: Errors of a write to standard output that the user can fix (where it is redirected).

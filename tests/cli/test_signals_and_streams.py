@@ -13,6 +13,7 @@ import pty
 import resource
 import signal
 import subprocess
+import sys
 
 import pytest
 
@@ -233,3 +234,44 @@ def test_standard_output_on_a_full_disk(tmp_path, cli):
     assert result.returncode == 2
     assert cli.one_error_line(result.stderr) == (
         "navexplain: error: cannot write standard output: the disk is full; free some space")
+
+
+# -- the quick exit: no interpreter teardown after the command (console_main) ------------
+def _console_main_with(tmp_path, prelude: str, *arguments: str) -> subprocess.CompletedProcess:
+    """``console_main()`` in a real process, after ``prelude`` and with ``arguments``."""
+    script = (f"import sys\n{prelude}\nsys.argv = ['navexplain', *{list(arguments)!r}]\n"
+              "from navexplain.sim.cli import console_main\nconsole_main()\n")
+    return subprocess.run([sys.executable, "-c", script], cwd=tmp_path, capture_output=True,
+                          text=True, timeout=120)
+
+
+def test_the_quick_exit_runs_the_atexit_handlers_and_keeps_the_exit_code(tmp_path):
+    marker = tmp_path / "atexit-ran"
+    result = _console_main_with(
+        tmp_path, f"import atexit\natexit.register(lambda: open({str(marker)!r}, 'w').close())",
+        "plan", "nowhere")
+    assert result.returncode == 2
+    assert result.stderr.startswith("navexplain: error: no map file or bundled map named 'nowhere'")
+    assert marker.exists()
+
+
+def test_a_thread_still_running_gets_the_ordinary_exit(tmp_path):
+    marker = tmp_path / "thread-done"
+    late = (f"import threading, time\ndef late():\n    time.sleep(0.5)\n"
+            f"    open({str(marker)!r}, 'w').close()\n"
+            "threading.Thread(target=late).start()")
+    result = _console_main_with(tmp_path, late, "plan", "paper")
+    assert result.returncode == 0 and result.stdout.startswith("paper (5x5), shortest")
+    assert marker.exists()
+
+
+def test_the_quick_exit_leaves_no_output_behind(tmp_path, cli):
+    # More than a pipe holds (64 KiB): a maze's winding route (2213 steps) in JSON.
+    from navexplain.planning.map_format import format_map
+    from navexplain.sim.bench.maps import make_map
+
+    (tmp_path / "maze.toml").write_text(format_map(make_map("maze", 101)), encoding="utf-8")
+    result = cli.run("plan", str(tmp_path / "maze.toml"), "--json", cwd=tmp_path)
+    assert result.returncode == 0, result.stderr
+    assert len(result.stdout) > 65536
+    assert json.loads(result.stdout)["route"][-1]["action"] == "stop"
