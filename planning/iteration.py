@@ -22,6 +22,7 @@ __all__ = [
     "LAGGED_SWEEPS_PER_CHECK",
     "MAX_WINDOWED_PASSES",
     "OPEN_FLOOR_EDGES",
+    "RENUMBER_BELOW",
     "ROUND_OFF",
     "WINDOWED_BELOW",
     "WINDOW_LEVELS",
@@ -59,6 +60,14 @@ WINDOWED_BELOW = 1.0
 #: sweeps' worth of updates; lagged sweeps that merely halved it in 16 (the expected
 #: crowded entries from 0 on a random 1000x1000 map) took 0.9 s where windows took 0.2.
 LAGGED_NEAR_FALL = 0.1
+#: The solver's cells are renumbered by their values (``renumber`` of
+#: ``lagged_then_windowed``) at the first lagged check at most this residual (absolute,
+#: in steps of cost): there the values know where slips lead, and their order is worth
+#: following. Random maps, safest: at 1000x1000 the first check (3.3; 57 -> 41 sweeps);
+#: at 3000x3000 the third (4.4, after 47: renumbered at 47 the solve took 25.6 s, at
+#: 4.4 18.0 s, not at all 21.4 s); 700x700 maps with 1-30 % of the cells crowded: the
+#: same or one check fewer; the balanced objective (crowd weight 1): no change.
+RENUMBER_BELOW = 10.0
 #: A lagged check above this many times the start's residual ends the lagged sweeps at
 #: once (the windows start from the start): they amplify a transient there. The policy
 #: evaluation of the band's shortest route, started from its exact expected steps and
@@ -217,12 +226,12 @@ def lagged_then_windowed(lagged, windowed, residual, tolerance: float, values: n
     ``lagged_first=False`` skips the lagged sweeps: the windows start at once (for the
     solver on open floors, see ``windows_first``).
 
-    ``renumber()``, if given, is called once, after the first lagged check if it
-    improved on the start: it numbers the cells anew by their values and returns the
-    array the sweeps update from then on (the start is not needed again: a check has
-    improved on it). For the solver on crowded maps, whose first order, from costs that
-    leave out where slips lead, is off where the values are (random 1000x1000, safest:
-    57 -> 41 sweeps; 300x300: a quarter fewer).
+    ``renumber()``, if given, is called once, after the first lagged check at most
+    ``RENUMBER_BELOW`` and below the start's residual: it numbers the cells anew by
+    their values and returns the array the sweeps update from then on (the start is not
+    needed again: a check has improved on it). For the solver on crowded maps, whose
+    first order, from costs that leave out where slips lead, is off where the values
+    are (random 1000x1000, safest: 57 -> 41 sweeps; 300x300: a quarter fewer).
 
     ``values``: the array the sweeps update in place; where no lagged check improved on
     the start's residual, the windows start from the start's values (on a 2000x2000
@@ -252,7 +261,7 @@ def lagged_then_windowed(lagged, windowed, residual, tolerance: float, values: n
         floor = round_off()
         lagged(max(tolerance / 2, floor), LAGGED_SWEEPS_PER_CHECK)
         current = residual()
-        first, near = smallest == np.inf, min(smallest, current) <= WINDOWED_BELOW
+        near = min(smallest, current) <= WINDOWED_BELOW
         slow = slow + 1 if near and current >= reached * LAGGED_NEAR_FALL else 0
         stalled = 0 if current < smallest else stalled + 1
         reached, smallest = current, min(smallest, current)
@@ -260,8 +269,8 @@ def lagged_then_windowed(lagged, windowed, residual, tolerance: float, values: n
             return current
         if stalled >= LAGGED_PATIENCE or slow >= 2 or current > LAGGED_BLOWUP * start:
             break
-        if first and renumber is not None and current < start:  # the start is not needed
-            values, started = renumber(), None
+        if renumber is not None and tolerance < current <= RENUMBER_BELOW and current < start:
+            values, started, renumber = renumber(), None, None  # the start is not needed
     if swept_lagged and start < smallest:  # no check improved on the start: start again
         values[...] = started
         reached = residual()  # the start's again, and what the callers read with it

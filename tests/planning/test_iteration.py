@@ -26,6 +26,7 @@ from navexplain.planning.iteration import (
     LAGGED_PATIENCE,
     LAGGED_SWEEPS_PER_CHECK,
     MAX_WINDOWED_PASSES,
+    RENUMBER_BELOW,
     WINDOW_PASSES,
     lagged_then_windowed,
     level_width,
@@ -143,24 +144,31 @@ def test_where_no_check_improves_on_the_start_the_windows_start_from_it():
     assert script.values[0] == 200
 
 
-def test_the_cells_are_renumbered_once_after_a_first_check_that_improves_on_the_start():
+def test_the_cells_are_renumbered_once_at_the_first_check_close_enough_to_the_fixed_point():
     renumbered = []
 
     def renumber() -> np.ndarray:
         renumbered.append(len(script.calls))
         return np.zeros(1)
 
+    def run(*trace: float) -> list[int]:
+        renumbered.clear()
+        lagged_then_windowed(script.lagged, script.windowed, script.residual, 1e-10,
+                             script.values, renumber=renumber)
+        return renumbered
+
     script = Script(30.0, 3.0, 1.0, 1e-11)
-    assert lagged_then_windowed(script.lagged, script.windowed, script.residual, 1e-10,
-                                script.values, renumber=renumber) == 1e-11
-    assert renumbered == [1] and script.calls == ["lagged"] * 3
-    # A first check above the start keeps the start's numbering: the windows may have
-    # to start from it again (see the test above).
-    renumbered.clear()
+    assert run() == [1] and script.calls == ["lagged"] * 3
+    # The random 3000x3000 map, safest: 90 at the start, 47 after one check (too far
+    # from the fixed point for its order to help), 4.4 after two.
+    script = Script(90.0, 47.0, RENUMBER_BELOW * 0.44, 1.2, 1e-11)
+    assert run() == [2]
+    # Checks above the start keep the start's numbering (the windows may have to start
+    # from it again, see the test above); a check within the tolerance ends the sweeps.
     script = Script(0.1, 10.0, 3.0, 1e-11)
-    lagged_then_windowed(script.lagged, script.windowed, script.residual, 1e-10,
-                         script.values, renumber=renumber)
-    assert renumbered == []
+    assert run() == []
+    script = Script(30.0, 1e-11)
+    assert run() == []
 
 
 def test_a_lagged_check_far_above_the_start_hands_over_to_the_windows_at_once():
