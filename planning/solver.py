@@ -224,7 +224,9 @@ def _numpy_iteration(mdp: GridMDP, weight: float,
                      tolerance: float) -> tuple[np.ndarray, np.ndarray, float]:
     """Jacobi value iteration with self-loops solved exactly, from the BFS distances.
 
-    Returns the values, the Q-values and the certified Bellman residual.
+    Stops when the residual is at most ``tolerance`` or no longer falls at round-off
+    (see the module's docstring). Returns the values, the Q-values and the certified
+    Bellman residual.
     """
     distances = mdp.distances_to_destination()
     reachable = _reachable(mdp, distances >= 0)
@@ -236,8 +238,12 @@ def _numpy_iteration(mdp: GridMDP, weight: float,
     targets = [(cells_of[cells], probability) for cells_of, probability in mdp.slip_targets()]
     self_probability = sum(probability * (moved == cells[:, None])
                            for moved, probability in targets)
-    moving = 1.0 - self_probability
+    # A move whose every outcome stays (1 + 2e-16 in sum, by round-off: a cell walled
+    # in on three sides, stay and slips weighted so) never leaves: its value is inf, not
+    # the huge negative number that dividing by -2e-16 gave (the sweeps then diverged).
+    moving = np.where(self_probability >= 1.0 - 1e-12, 0.0, 1.0 - self_probability)
     values = np.where(reachable, distances.astype(np.float64), 0.0)
+    last = np.inf  # the last certification's residual
     while True:
         after = values + entry_cost
         for _ in range(8):  # sweeps between certifications (each certification is a backup)
@@ -249,9 +255,13 @@ def _numpy_iteration(mdp: GridMDP, weight: float,
             after = values + entry_cost
         q_values = _q_values(mdp, values, weight, reachable)
         residual = float(np.abs(q_values[cells].min(axis=1) - values[cells]).max(initial=0.0))
-        if residual <= tolerance:
+        # Or once it no longer falls at round-off: with a crowd weight of 10^6 the values
+        # reach 10^7, whose round-off alone is 2e-9 (the sweeps went on for ever).
+        at_round_off = residual <= ROUND_OFF * float(values[cells].max(initial=0.0))
+        if residual <= tolerance or (at_round_off and residual >= last):
             values[~reachable] = np.inf
             return values, q_values, residual
+        last = residual
 
 
 def _kernel_iteration(mdp: GridMDP, weight: float,

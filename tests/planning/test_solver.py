@@ -20,7 +20,7 @@ Corridor ``S D``: V0 = 1 + 0.2 V0, so V0 = 1.25.
 
 import numpy as np
 import pytest
-from hypothesis import given, settings
+from hypothesis import example, given, settings
 from hypothesis import strategies as st
 from navexplain.planning import (
     Action,
@@ -195,6 +195,10 @@ def test_a_crowd_weight_beyond_the_buckets_searches_on_the_heap():
 @given(rows=st.integers(1, 7), cols=st.integers(2, 7), seed=st.integers(0, 10**6),
        success=st.floats(0.3, 1.0), weights=st.tuples(*[st.integers(0, 3)] * 4),
        crowd_weight=st.sampled_from([0.0, 1.0, 100.0]), kernel=st.booleans())
+# A cell walled in on three sides whose move north stays with probability 1 + 2e-16
+# (round-off): the NumPy sweeps divided by -2e-16 and never converged.
+@example(rows=4, cols=7, seed=2773, success=1 / 3, weights=(2, 1, 1, 0), crowd_weight=1.0,
+         kernel=False)
 def test_values_satisfy_the_bellman_equation(rows, cols, seed, success, weights, crowd_weight,
                                              kernel):
     rng = np.random.default_rng(seed)
@@ -331,3 +335,17 @@ def test_a_plan_and_its_statistics_search_breadth_first_once(monkeypatch, object
     distances = mdp.distances_to_destination()
     assert (np.diff(distances[order]) >= 0).all() and order[0] == mdp.destination
     assert order.size == np.count_nonzero(distances >= 0)
+
+
+@BACKENDS
+@pytest.mark.parametrize("crowd_weight", [1e6, 1e8])
+def test_values_too_large_for_the_tolerance_stop_at_round_off(kernel, crowd_weight):
+    # The start must cross the crowd: values of 10^6 and 10^8, whose round-off alone
+    # exceeds the tolerance of 1e-10; the NumPy sweeps went on for ever.
+    mdp = corridor("S x .\n. x .\n. x D")
+    plan = solve(mdp, Objective.BALANCED, crowd_weight, kernel=kernel)
+    assert RESIDUAL_TOLERANCE < plan.error_bound <= 1e-6
+    assert crowd_weight < plan.values[mdp.start] < 2 * crowd_weight  # one crowded cell
+    reference = solve(mdp, Objective.BALANCED, crowd_weight, kernel=not kernel)
+    assert plan.values[mdp.start] == pytest.approx(reference.values[mdp.start],
+                                                   rel=2 * plan.error_bound)
