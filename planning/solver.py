@@ -18,14 +18,14 @@ distances; large maps (``KERNEL_MIN_CELLS``) use Gauss-Seidel sweeps in a compil
 relaxed deterministic problem (breadth-first distances over the expected progress per
 step where no cell costs anything to enter; Dijkstra on the expected one-step costs
 otherwise), in the order of those costs, with the cells renumbered in that order
-(forward sweeps): lagged sweeps first (renumbered in the order of their values after
-the first 16 where cells cost to enter: the relaxed costs leave out where slips lead),
-then, renumbered in the order of their values, plain sweeps window by window to
-finish (``iteration.lagged_then_windowed``); on open floors (their irregular cells
-along a few lines: the map's edges, a crowd's edges) the windows start at once
-(``windows_first``), and where values jump between neighbours they lag the neighbours
-beyond them (``kernels.windowed_sweeps``). No transition matrix is built: the neighbour
-table of ``GridMDP`` is the model.
+(forward sweeps): lagged sweeps first (renumbered in the order of their values once
+they are close, ``iteration.RENUMBER_BELOW``, where cells cost to enter: the relaxed
+costs leave out where slips lead), then, renumbered in the order of their values,
+plain sweeps window by window to finish (``iteration.lagged_then_windowed``); on open
+floors (their irregular cells along a few lines: the map's edges, a crowd's edges) the
+windows start at once (``windows_first``), and where values jump between neighbours they
+lag the neighbours beyond them (``kernels.windowed_sweeps``). No transition matrix is
+built: the neighbour table of ``GridMDP`` is the model.
 
 Stopping rule and error bound: iteration stops when the Bellman residual
 ``eps = max_s |(BV)(s) - V(s)|`` is at most ``tolerance`` (not when values stop

@@ -366,9 +366,9 @@ def test_starting_above_the_optimum_takes_fewer_sweeps_on_crowded_maps(monkeypat
 def test_renumbering_by_the_values_after_a_check_takes_fewer_sweeps_on_crowded_maps(
         monkeypatch):
     # Dijkstra's relaxed costs leave out where slips lead, so on crowded maps their order
-    # is off where the values are; 16 sweeps later the values know better. The same
-    # fixed point; the shortest objective (breadth-first order, no crowd costs) is never
-    # renumbered.
+    # is off where the values are; a few lagged checks later the values know better. The
+    # same fixed point; the shortest objective (breadth-first order, no crowd costs) is
+    # never renumbered.
     sweeps = []
     equal_split_sweeps, schedule = kernels.equal_split_sweeps, solver.lagged_then_windowed
 
