@@ -151,7 +151,7 @@ def test_the_cells_are_renumbered_once_at_the_first_check_close_enough_to_the_fi
         renumbered.append(len(script.calls))
         return np.zeros(1)
 
-    def run(*trace: float) -> list[int]:
+    def run() -> list[int]:
         renumbered.clear()
         lagged_then_windowed(script.lagged, script.windowed, script.residual, 1e-10,
                              script.values, renumber=renumber)
