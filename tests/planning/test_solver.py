@@ -191,7 +191,7 @@ def test_a_crowd_weight_beyond_the_buckets_searches_on_the_heap():
     assert (np.diff(costs[order]) >= 0).all()
 
 
-@settings(max_examples=40, deadline=None)
+@settings(derandomize=True, max_examples=40, deadline=None)
 @given(rows=st.integers(1, 7), cols=st.integers(2, 7), seed=st.integers(0, 10**6),
        success=st.floats(0.3, 1.0), weights=st.tuples(*[st.integers(0, 3)] * 4),
        crowd_weight=st.sampled_from([0.0, 1.0, 100.0]), kernel=st.booleans())
