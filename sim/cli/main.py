@@ -157,11 +157,13 @@ def console_main() -> NoReturn:
     with Numba's compiled kernels loaded that teardown took 0.18-0.3 s (LLVM's and
     Numba's objects freed one by one), more than planning a 500x500 map. Nothing of ours
     needs it: files are written and closed in ``with`` blocks, a run folder's lock goes
-    with the process. Where threads other than the main one still run (none of our
-    commands leaves one), the ordinary exit waits for them instead.
+    with the process. Where a thread that is not a daemon still runs (none of ours is),
+    the ordinary exit waits for it instead; daemon threads (a progress timer cancelled
+    a moment ago) it would not wait for either.
     """
     code = main()
-    if threading.active_count() > 1:
+    if any(thread.is_alive() and not thread.daemon and thread is not threading.main_thread()
+           for thread in threading.enumerate()):
         sys.exit(code)
     atexit._run_exitfuncs()
     for stream in (sys.stdout, sys.stderr):

@@ -241,18 +241,40 @@ def _console_main_with(tmp_path, prelude: str, *arguments: str) -> subprocess.Co
     """``console_main()`` in a real process, after ``prelude`` and with ``arguments``."""
     script = (f"import sys\n{prelude}\nsys.argv = ['navexplain', *{list(arguments)!r}]\n"
               "from navexplain.sim.cli import console_main\nconsole_main()\n")
+    buffered = {name: value for name, value in os.environ.items()
+                if name != "PYTHONUNBUFFERED"}  # stdout buffered, as a user's pipe is
     return subprocess.run([sys.executable, "-c", script], cwd=tmp_path, capture_output=True,
-                          text=True, timeout=120)
+                          text=True, timeout=120, env=buffered)
 
 
 def test_the_quick_exit_runs_the_atexit_handlers_and_keeps_the_exit_code(tmp_path):
+    # The handler's line sits in stdout's buffer (a pipe) until the quick exit flushes it.
     marker = tmp_path / "atexit-ran"
-    result = _console_main_with(
-        tmp_path, f"import atexit\natexit.register(lambda: open({str(marker)!r}, 'w').close())",
-        "plan", "nowhere")
+    handler = (f"import atexit\natexit.register(lambda: (open({str(marker)!r}, 'w').close(), "
+               "print('handled')))")
+    result = _console_main_with(tmp_path, handler, "plan", "nowhere")
     assert result.returncode == 2
     assert result.stderr.startswith("navexplain: error: no map file or bundled map named 'nowhere'")
-    assert marker.exists()
+    assert marker.exists() and result.stdout == "handled\n"
+
+
+def test_the_quick_exit_skips_the_teardown_whatever_daemon_threads_run(tmp_path):
+    # A finaliser that the interpreter's teardown would run, and a daemon thread that
+    # never ends (the progress timer of a job done in under a second is one, cancelled).
+    prelude = ("import threading, time\n"
+               "threading.Thread(target=time.sleep, args=(60,), daemon=True).start()\n"
+               "class Finalised:\n"
+               "    def __del__(self):\n"
+               "        sys.stderr.write('torn down\\n')\n"
+               "kept = Finalised()")
+    result = _console_main_with(tmp_path, prelude, "plan", "paper")
+    assert result.returncode == 0 and result.stdout.startswith("paper (5x5), shortest")
+    assert result.stderr == ""
+    # The ordinary exit would have: the same script ending with sys.exit instead.
+    script = f"import sys\n{prelude}\nsys.exit(0)\n"
+    ordinary = subprocess.run([sys.executable, "-c", script], capture_output=True, text=True,
+                              timeout=60)
+    assert ordinary.stderr == "torn down\n"
 
 
 def test_a_thread_still_running_gets_the_ordinary_exit(tmp_path):
@@ -265,13 +287,17 @@ def test_a_thread_still_running_gets_the_ordinary_exit(tmp_path):
     assert marker.exists()
 
 
-def test_the_quick_exit_leaves_no_output_behind(tmp_path, cli):
-    # More than a pipe holds (64 KiB): a maze's winding route (2213 steps) in JSON.
+def test_the_quick_exit_leaves_no_output_behind(tmp_path):
+    # A few lines that sit in stdout's buffer, and more than a pipe holds (64 KiB): a
+    # maze's winding route (2213 steps) in JSON.
+    result = _console_main_with(tmp_path, "", "plan", "paper")
+    assert result.returncode == 0 and result.stdout.startswith("paper (5x5), shortest")
+    assert result.stdout.endswith("^ v > < the route\n")
     from navexplain.planning.map_format import format_map
     from navexplain.sim.bench.maps import make_map
 
     (tmp_path / "maze.toml").write_text(format_map(make_map("maze", 101)), encoding="utf-8")
-    result = cli.run("plan", str(tmp_path / "maze.toml"), "--json", cwd=tmp_path)
+    result = _console_main_with(tmp_path, "", "plan", str(tmp_path / "maze.toml"), "--json")
     assert result.returncode == 0, result.stderr
     assert len(result.stdout) > 65536
     assert json.loads(result.stdout)["route"][-1]["action"] == "stop"
