@@ -1,7 +1,8 @@
 """What the solver and the statistics share: slip tables, kernel switch, iteration loop.
 
 ``slip_tables`` flattens a transition model into the arrays the compiled kernels read;
-``use_kernel`` decides by map size whether to use them; ``lagged_then_windowed`` runs
+``use_kernel`` decides by map size whether to use them; ``positions`` and
+``renumbered_table`` number cells in a sweep order; ``lagged_then_windowed`` runs
 Gauss-Seidel sweeps (lagged, then in the windows of ``window_bounds``) until the
 residual, the stopping rule's certificate, meets a bound: the schedule of both the
 solver and the policy evaluation.
@@ -31,7 +32,9 @@ __all__ = [
     "in_grid_order",
     "lagged_then_windowed",
     "level_width",
+    "positions",
     "reaches_beyond_windows",
+    "renumbered_table",
     "slip_tables",
     "use_kernel",
     "window_bounds",
@@ -199,6 +202,29 @@ def in_grid_order(rows: np.ndarray, rank: np.ndarray) -> np.ndarray:
     fancy indices: a quarter of the time for a 4-million-cell map.
     """
     return np.take(rows, rank, axis=0)
+
+
+def positions(order: np.ndarray, count: int) -> np.ndarray:
+    """``position[order[i]] = i`` over ``count`` entries, -1 where ``order`` leaves one out."""
+    position = np.full(count, -1, dtype=np.int32)
+    position[order] = np.arange(order.size, dtype=np.int32)
+    return position
+
+
+def renumbered_table(neighbours: np.ndarray, order: np.ndarray,
+                     position: np.ndarray) -> np.ndarray:
+    """The rows ``order`` of the neighbour table ``neighbours``, renumbered in that order.
+
+    ``position``: the inverse of ``order`` (``positions``); a direction towards a cell it
+    leaves out counts as blocked (``kernels.renumbered_neighbours``). From the grid's
+    table, or from one already in a sweep order (its rows nearly in the new order, so
+    read almost in sequence: 8 ms against 45 from the grid's at 1000x1000).
+    """
+    from navexplain.planning import kernels
+
+    table = np.empty((order.size, 4), dtype=np.int32)
+    kernels.renumbered_neighbours(neighbours, order, position, table)
+    return table
 
 
 def lagged_then_windowed(lagged, windowed, residual, tolerance: float, values: np.ndarray,

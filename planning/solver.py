@@ -59,7 +59,9 @@ from navexplain.planning.iteration import (
     in_grid_order,
     lagged_then_windowed,
     level_width,
+    positions,
     reaches_beyond_windows,
+    renumbered_table,
     slip_tables,
     use_kernel,
     window_bounds,
@@ -367,8 +369,8 @@ class _Numbered:
     def of_grid(cls, mdp: GridMDP, order: np.ndarray, entry_cost: np.ndarray,
                 after: np.ndarray) -> _Numbered:
         """The cells ``order`` of ``mdp`` numbered in that order, ``after`` already so."""
-        rank = _positions(order, mdp.num_cells)
-        return cls(rank, order, _renumbered_table(mdp.neighbours, order, rank),
+        rank = positions(order, mdp.num_cells)
+        return cls(rank, order, renumbered_table(mdp.neighbours, order, rank),
                    entry_cost[order], after)
 
     def _window(self, bounds: np.ndarray) -> None:
@@ -381,8 +383,7 @@ class _Numbered:
         ``width``: the mean cells per breadth-first level, for the windows (None: no
         windows). Where the values are in order already (the start of windows on an
         open floor), only the windows are new: the same arrays, not a sort and a copy.
-        The new table comes from this one (its rows nearly in the new order, so read
-        almost in sequence), not from the grid's: 8 ms against 45 at 1000x1000.
+        The new table comes from this one, not from the grid's (``renumbered_table``).
         """
         values = self.after - self.cost
         bounds = None if width is None else window_bounds(values.size, width)
@@ -391,33 +392,12 @@ class _Numbered:
         else:
             ranked = np.concatenate(([0], 1 + np.argsort(values[1:])))
             order = self.order[ranked]
-            table = _renumbered_table(self.neighbours, ranked, _positions(ranked, ranked.size))
-            renumbered = _Numbered(_positions(order, self.rank.size), order, table,
+            table = renumbered_table(self.neighbours, ranked, positions(ranked, ranked.size))
+            renumbered = _Numbered(positions(order, self.rank.size), order, table,
                                    self.cost[ranked], self.after[ranked])
         if bounds is not None:
             renumbered._window(bounds)
         return renumbered
-
-
-def _positions(order: np.ndarray, count: int) -> np.ndarray:
-    """``position[order[i]] = i`` over ``count`` entries, -1 where ``order`` leaves one out."""
-    position = np.full(count, -1, dtype=np.int32)
-    position[order] = np.arange(order.size, dtype=np.int32)
-    return position
-
-
-def _renumbered_table(neighbours: np.ndarray, order: np.ndarray,
-                      position: np.ndarray) -> np.ndarray:
-    """The rows ``order`` of ``neighbours``, renumbered in that order.
-
-    ``position``: the inverse of ``order`` (``_positions``); see
-    ``kernels.renumbered_neighbours``.
-    """
-    from navexplain.planning import kernels
-
-    table = np.empty((order.size, 4), dtype=np.int32)
-    kernels.renumbered_neighbours(neighbours, order, position, table)
-    return table
 
 
 def _q_values(mdp: GridMDP, values: np.ndarray, weight: float,

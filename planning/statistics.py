@@ -28,7 +28,9 @@ from navexplain.planning.iteration import (
     in_grid_order,
     lagged_then_windowed,
     level_width,
+    positions,
     reaches_beyond_windows,
+    renumbered_table,
     slip_tables,
     use_kernel,
     window_bounds,
@@ -322,10 +324,8 @@ def _new_numbering(mdp: GridMDP, policy: np.ndarray,
         order = np.empty(mdp.num_cells, dtype=np.int64)
         count = kernels.policy_order(mdp.neighbours, acting, mdp.destination, depth, order)
         order = order[:count]
-    rank = np.full(mdp.num_cells, -1, dtype=np.int32)
-    rank[order] = np.arange(order.size, dtype=np.int32)
-    neighbours = np.empty((order.size, 4), dtype=np.int32)
-    kernels.renumbered_neighbours(mdp.neighbours, order, rank, neighbours)
+    rank = positions(order, mdp.num_cells)
+    neighbours = renumbered_table(mdp.neighbours, order, rank)
     moves = np.clip(policy[order], 0, 3).astype(np.int8)
     lagged, plain = np.empty(order.size, dtype=np.uint8), np.empty(order.size, dtype=np.uint8)
     for codes, lag in ((lagged, True), (plain, False)):
