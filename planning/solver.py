@@ -13,7 +13,9 @@ policy is proper there.
 
 Method: value iteration with each cell's self-loop (staying put, bumping into a wall)
 solved exactly. Small maps use vectorised Jacobi sweeps in NumPy from the breadth-first
-distances; large maps (``KERNEL_MIN_CELLS``) use Gauss-Seidel sweeps in a compiled kernel
+distances, and where those crawl (large crowd weights) policy iteration whose
+evaluations are direct solves (``JACOBI_CHECKS``, ``_policy_iteration``); large maps
+(``KERNEL_MIN_CELLS``) use Gauss-Seidel sweeps in a compiled kernel
 (``navexplain.planning.kernels``) from above, ``START_ABOVE`` times the costs of a
 relaxed deterministic problem (breadth-first distances over the expected progress per
 step where no cell costs anything to enter; Dijkstra on the expected one-step costs
@@ -50,6 +52,7 @@ costs of moves computed another way, with more round-off.
 from __future__ import annotations
 
 import functools
+import itertools
 from dataclasses import dataclass
 
 import numpy as np
@@ -68,7 +71,13 @@ from navexplain.planning.iteration import (
     windows_first,
 )
 from navexplain.planning.mdp import Action, GridMDP, Objective, SlipKind
-from navexplain.planning.statistics import RouteStep, format_route, nominal_route, policy_values
+from navexplain.planning.statistics import (
+    DENSE_LIMIT,
+    RouteStep,
+    format_route,
+    nominal_route,
+    policy_values,
+)
 
 __all__ = ["GREEDY_TIE_TOLERANCE", "RESIDUAL_TOLERANCE", "START_ABOVE", "TIE_TOLERANCE", "Plan",
            "evaluate_policy", "solve"]
@@ -90,6 +99,12 @@ RESIDUAL_TOLERANCE = 1e-10
 #: the minimum takes the updated one: 63 sweeps; shortest 45 either way, a maze 16, open
 #: floors' windows as many. 1.3 to 2 made no difference there; 1 is the old start.
 START_ABOVE = 1.5
+#: The NumPy path's Jacobi certifications (8 sweeps each) before policy iteration takes
+#: over: the benchmark's map kinds at 10x10 and 31x31 with crowd weights up to 100 took
+#: 9-41 (a maze the most); crowd weights of 10^4 and more 180-1400, or for ever.
+JACOBI_CHECKS = 32
+#: A bound on policy iteration's improvements (it ends far sooner: 1-16 on those maps).
+MAX_POLICY_ITERATIONS = 1000
 _NO_ACTION = -1
 
 
@@ -227,8 +242,9 @@ def _numpy_iteration(mdp: GridMDP, weight: float,
     """Jacobi value iteration with self-loops solved exactly, from the BFS distances.
 
     Stops when the residual is at most ``tolerance`` or no longer falls at round-off
-    (see the module's docstring). Returns the values, the Q-values and the certified
-    Bellman residual.
+    (see the module's docstring). Where the sweeps crawl, after ``JACOBI_CHECKS``
+    certifications, ``_policy_iteration`` takes over from their greedy policy. Returns
+    the values, the Q-values and the certified Bellman residual.
     """
     distances = mdp.distances_to_destination()
     reachable = _reachable(mdp, distances >= 0)
@@ -246,7 +262,9 @@ def _numpy_iteration(mdp: GridMDP, weight: float,
     moving = np.where(self_probability >= 1.0 - 1e-12, 0.0, 1.0 - self_probability)
     values = np.where(reachable, distances.astype(np.float64), 0.0)
     last = np.inf  # the last certification's residual
-    while True:
+    # Policy iteration only where its evaluations are direct solves (``DENSE_LIMIT``).
+    checks = range(JACOBI_CHECKS) if cells.size < DENSE_LIMIT else itertools.count()
+    for _ in checks:
         after = values + entry_cost
         for _ in range(8):  # sweeps between certifications (each certification is a backup)
             total = 1.0 + self_probability * entry_cost[cells, None]
@@ -256,14 +274,63 @@ def _numpy_iteration(mdp: GridMDP, weight: float,
                 values[cells] = (total / moving).min(axis=1)
             after = values + entry_cost
         q_values = _q_values(mdp, values, weight, reachable)
-        residual = float(np.abs(q_values[cells].min(axis=1) - values[cells]).max(initial=0.0))
+        residual = _residual(values, q_values, cells)
         # Or once it no longer falls at round-off: with a crowd weight of 10^6 the values
         # reach 10^7, whose round-off alone is 2e-9 (the sweeps went on for ever).
-        at_round_off = residual <= ROUND_OFF * float(values[cells].max(initial=0.0))
-        if residual <= tolerance or (at_round_off and residual >= last):
+        if residual <= tolerance or (_at_round_off(residual, values[cells]) and residual >= last):
             values[~reachable] = np.inf
             return values, q_values, residual
         last = residual
+    return _policy_iteration(mdp, weight, tolerance, _greedy(mdp, q_values, reachable))
+
+
+def _policy_iteration(mdp: GridMDP, weight: float, tolerance: float,
+                      policy: np.ndarray) -> tuple[np.ndarray, np.ndarray, float]:
+    """Howard's policy iteration from ``policy``, each evaluation a direct solve.
+
+    For small maps whose Jacobi sweeps crawl: with large crowd weights the optimal
+    policy waits between cells for a slip that avoids a crowd, and the sweeps' error
+    there falls by a factor near 1 per sweep (a 31x31 random map, crowd weight 10^6:
+    76 s of sweeps; 14 evaluations here, 0.2 s). Evaluation: ``policy_values`` (a
+    dense LU below ``DENSE_LIMIT`` states). Cells the policy does not lead to the
+    destination with probability 1 take their breadth-first move instead (it reaches a
+    cell one move nearer with positive probability, so the new policy is proper); from
+    a proper policy every improvement is proper (SSP, every step costing at least 1).
+    Improvement: a cell changes its move only where another is better by more than
+    half the tolerance or the round-off of its value, so the iteration ends (no cycles
+    between moves tied to round-off), and the final residual is at most that.
+    """
+    distances = mdp.distances_to_destination()
+    reachable = distances >= 0
+    inside = reachable.copy()
+    inside[mdp.destination] = False
+    cells = np.flatnonzero(inside)
+    step_cost = 1.0 + weight * mdp.crowded
+    nearer = np.argmax(distances[mdp.neighbours] == distances[:, None] - 1, axis=1)
+    for _ in range(MAX_POLICY_ITERATIONS):
+        values = policy_values(mdp, policy, step_cost, kernel=False)
+        stuck = reachable & ~np.isfinite(values)
+        if stuck.any():
+            policy[stuck] = nearer[stuck]
+            values = policy_values(mdp, policy, step_cost, kernel=False)
+        q_values = _q_values(mdp, values, weight, reachable)
+        kept = q_values[cells, policy[cells]]
+        best = q_values[cells].min(axis=1)
+        better = best < kept - np.maximum(tolerance / 2, ROUND_OFF * kept)
+        if not better.any():
+            break
+        policy[cells[better]] = np.argmin(q_values[cells[better]], axis=1)
+    return values, q_values, _residual(values, q_values, cells)
+
+
+def _residual(values: np.ndarray, q_values: np.ndarray, cells: np.ndarray) -> float:
+    """The Bellman residual ``max |min_a Q(s, a) - V(s)|`` over ``cells``."""
+    return float(np.abs(q_values[cells].min(axis=1) - values[cells]).max(initial=0.0))
+
+
+def _at_round_off(residual: float, values: np.ndarray) -> bool:
+    """Whether ``residual`` is within the round-off of the largest of ``values``."""
+    return residual <= ROUND_OFF * float(values.max(initial=0.0))
 
 
 def _kernel_iteration(mdp: GridMDP, weight: float,

@@ -40,6 +40,7 @@ from navexplain.planning.mdp import Action, GridMDP
 
 __all__ = [
     "ARRIVAL_TOLERANCE",
+    "DENSE_LIMIT",
     "ROUTE_TEXT_LIMIT",
     "Arrival",
     "RouteStatistics",
@@ -52,7 +53,9 @@ __all__ = [
     "route_statistics",
 ]
 
-_DENSE_LIMIT = 1200  # states up to which a dense direct solve is the fastest exact method
+#: States up to which ``policy_values`` (NumPy path) solves the policy's linear system
+#: directly, the fastest exact method there (a dense LU: 20 ms at 1000 states).
+DENSE_LIMIT = 1200
 _RESIDUAL_TOLERANCE = 1e-10
 #: The kernel path's relative residual bound. The certified error, residual times
 #: E[steps], is loose; in practice the error follows the residual, and at 1e-10 the
@@ -233,7 +236,7 @@ def policy_values(mdp: GridMDP, policy: np.ndarray, entry_cost: np.ndarray,
     step_cost = np.zeros(mdp.num_cells)
     for cells, probability in targets:
         step_cost += probability * entry_cost[cells]
-    if states.size <= _DENSE_LIMIT:
+    if states.size <= DENSE_LIMIT:
         index = np.full(mdp.num_cells, -1)
         index[states] = np.arange(states.size)
         matrix = np.eye(states.size)

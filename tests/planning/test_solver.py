@@ -35,6 +35,7 @@ from navexplain.planning import (
     parse_map,
     route_statistics,
     solve,
+    solver,
 )
 from navexplain.planning.solver import RESIDUAL_TOLERANCE
 from navexplain.sim.bench.maps import make_map
@@ -194,7 +195,7 @@ def test_a_crowd_weight_beyond_the_buckets_searches_on_the_heap():
 @settings(derandomize=True, max_examples=40, deadline=None)
 @given(rows=st.integers(1, 7), cols=st.integers(2, 7), seed=st.integers(0, 10**6),
        success=st.floats(0.3, 1.0), weights=st.tuples(*[st.integers(0, 3)] * 4),
-       crowd_weight=st.sampled_from([0.0, 1.0, 100.0]), kernel=st.booleans())
+       crowd_weight=st.sampled_from([0.0, 1.0, 100.0, 1e6]), kernel=st.booleans())
 # A cell walled in on three sides whose move north stays with probability 1 + 2e-16
 # (round-off): the NumPy sweeps divided by -2e-16 and never converged.
 @example(rows=4, cols=7, seed=2773, success=1 / 3, weights=(2, 1, 1, 0), crowd_weight=1.0,
@@ -349,3 +350,45 @@ def test_values_too_large_for_the_tolerance_stop_at_round_off(kernel, crowd_weig
     reference = solve(mdp, Objective.BALANCED, crowd_weight, kernel=not kernel)
     assert plan.values[mdp.start] == pytest.approx(reference.values[mdp.start],
                                                    rel=2 * plan.error_bound)
+
+
+def test_large_crowd_weights_on_a_small_map_agree_with_the_compiled_solver():
+    # Crowd weight 10^6 on a 31x31 random map: the optimal policy waits for slips that
+    # avoid the crowds, where Jacobi sweeps crawl (76 s of them, 0.2 s with policy
+    # iteration after JACOBI_CHECKS certifications; 76 s without it).
+    mdp = GridMDP(make_map("random", 31, 3))
+    plan = solve(mdp, Objective.BALANCED, 1e6, kernel=False)
+    compiled = solve(mdp, Objective.BALANCED, 1e6, kernel=True)
+    reachable = np.isfinite(compiled.values)
+    assert np.array_equal(np.isfinite(plan.values), reachable)
+    bound = plan.error_bound + compiled.error_bound
+    assert plan.values[reachable] == pytest.approx(compiled.values[reachable], rel=bound)
+    assert plan.values[mdp.start] > 1e6  # the route crosses a crowd
+    assert np.array_equal(plan.policy, compiled.policy)
+
+
+def test_policy_iteration_mends_a_policy_that_runs_in_a_circle():
+    # Deterministic moves: east from S and west from the cell beside it never reach D;
+    # those cells take their breadth-first move, and the improvements reach the optimum.
+    mdp = corridor("S . .\n. x .\n. . D", TransitionModel(1.0, 0, 0, 0, 0))
+    policy = np.full(mdp.num_cells, Action.SOUTH, dtype=np.int8)
+    policy[[0, 1]] = Action.EAST, Action.WEST
+    policy[mdp.destination] = Action.STOP
+    values, _, residual = solver._policy_iteration(mdp, 100.0, RESIDUAL_TOLERANCE, policy)
+    reference = solve(mdp, Objective.BALANCED, 100.0)
+    assert residual <= RESIDUAL_TOLERANCE
+    assert values == pytest.approx(reference.values, rel=1e-12)
+    assert values[mdp.start] == 4.0  # round the crowd, not through it
+
+
+@pytest.mark.parametrize("kind", ["random", "maze", "band"])
+def test_policy_iteration_from_the_breadth_first_policy_reaches_the_optimum(kind):
+    mdp = GridMDP(make_map(kind, 12, 5))
+    shortest = solve(mdp, Objective.SHORTEST)
+    values, q_values, residual = solver._policy_iteration(mdp, 100.0, RESIDUAL_TOLERANCE,
+                                                          shortest.policy.copy())
+    reference = solve(mdp, Objective.SAFEST, 100.0)
+    reachable = np.isfinite(reference.values)
+    assert residual <= RESIDUAL_TOLERANCE
+    assert values[reachable] == pytest.approx(reference.values[reachable], rel=1e-9)
+    assert np.array_equal(solver._greedy(mdp, q_values, reachable), reference.policy)
