@@ -218,11 +218,12 @@ def renumbered_table(neighbours: np.ndarray, order: np.ndarray,
     ``position``: the inverse of ``order`` (``positions``); a direction towards a cell it
     leaves out counts as blocked (``kernels.renumbered_neighbours``). From the grid's
     table, or from one already in a sweep order (its rows nearly in the new order, so
-    read almost in sequence: 8 ms against 45 from the grid's at 1000x1000).
+    read almost in sequence: 8 ms against 45 from the grid's at 1000x1000). Unsigned, as
+    the kernels read it best (see ``kernels``).
     """
     from navexplain.planning import kernels
 
-    table = np.empty((order.size, 4), dtype=np.int32)
+    table = np.empty((order.size, 4), dtype=np.uint32)
     kernels.renumbered_neighbours(neighbours, order, position, table)
     return table
 

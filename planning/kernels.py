@@ -19,8 +19,12 @@ each cell's self-loop exactly: with ``p_self`` the probability of ending in ``s`
 ``V(s) = (unit + p_self * c(s) + sum_{n_m != s} weights[a, m] U(n_m)) / (1 - p_self)``
 has the same fixed point and the same minimising moves as ``V(s) = min_a Q(s, a)``.
 
-Neighbour tables are int32, the grid's and those the callers renumber in sweep order (half
-the memory traffic of a sweep and half the memory of int64).
+Neighbour tables are 32-bit (half the memory traffic of a sweep and half the memory of
+int64) and unsigned: the grid's as ``GridMDP.unsigned_neighbours``, those the callers
+renumber in sweep order as ``iteration.renumbered_table`` makes them; and the sweeps'
+loops index by ``cell = np.uint32(index)``. Numba checks every signed index for being
+negative, to wrap it as Python would; an unsigned one it uses as it is (the band map's
+safest solve at 1000x1000: 1.22 -> 0.87-0.91 s, the same updates and values).
 
 Why one module of some 700 lines: these are all the code that Numba compiles, and they
 share small inlined helpers; keeping them together keeps Numba out of every other
@@ -406,7 +410,8 @@ def optimal_sweeps(neighbours, weights, stay_probability, entry_cost, after, tol
     """
     for sweep in range(max_sweeps):
         change = 0.0
-        for cell in range(1, after.shape[0]):
+        for index in range(1, after.shape[0]):
+            cell = np.uint32(index)
             best = _lagged_value(weights, stay_probability, entry_cost[cell],
                                  _lagged_terms(neighbours, after, cell))
             if best == np.inf:
@@ -491,7 +496,8 @@ def windowed_sweeps(neighbours, weights, stay_probability, side_probability, ent
         beyond = last if lag_beyond else after.shape[0]  # lagged from here on
         for _ in range(max_passes):
             change = 0.0
-            for cell in range(first, last):
+            for index in range(first, last):
+                cell = np.uint32(index)
                 t0, t1, t2, t3 = (neighbours[cell, 0], neighbours[cell, 1],
                                   neighbours[cell, 2], neighbours[cell, 3])
                 if (t0 == cell or t1 == cell or t2 == cell or t3 == cell
@@ -569,7 +575,8 @@ def equal_split_sweeps(neighbours, weights, success_probability, side_probabilit
     """
     for sweep in range(max_sweeps):
         change = 0.0
-        for cell in range(1, after.shape[0]):
+        for index in range(1, after.shape[0]):
+            cell = np.uint32(index)
             best = _equal_split_value(success_probability, side_probability,
                                       stay_probability, entry_cost[cell],
                                       _lagged_terms(neighbours, after, cell))
@@ -599,7 +606,8 @@ def bellman_residual(neighbours, weights, stay_probability, side_probability, en
     store = q_values.shape[0] > 0
     gain = weights[0, 0] - side_probability
     residual = 0.0
-    for cell in range(1, after.shape[0]):
+    for index in range(1, after.shape[0]):
+        cell = np.uint32(index)
         here = after[cell]
         if side_probability >= 0.0 and not store:
             u0, u1, u2, u3 = (after[neighbours[cell, 0]], after[neighbours[cell, 1]],
@@ -785,7 +793,8 @@ def policy_couplings(neighbours, weights, stay_probability, policy, lagged,
     sweep for two costs against 18: random 1000x1000).
     """
     codes[0] = 0  # the destination: never swept
-    for cell in range(1, policy.shape[0]):
+    for index in range(1, policy.shape[0]):
+        cell = np.uint32(index)
         move = policy[cell]
         blocked, later = 0, 0
         coupling = stay_probability  # with every blocked and later direction
@@ -836,7 +845,7 @@ def _policy_pass(neighbours, weights, stay_probability, coupled, inverse, entry_
     costs = after.shape[1]
     change = 0.0
     for index in range(first, last):
-        cell = first + last - 1 - index if backward else index
+        cell = np.uint32(first + last - 1 - index if backward else index)
         code = codes[cell]
         move = code >> 4
         t0, t1, t2, t3 = (neighbours[cell, 0], neighbours[cell, 1], neighbours[cell, 2],
@@ -950,7 +959,8 @@ def policy_residuals(neighbours, weights, stay_probability, entry_costs, after, 
     count, costs = after.shape
     residuals[:] = 0.0
     largest = 0.0
-    for cell in range(1, count):
+    for index in range(1, count):
+        cell = np.uint32(index)
         move = policy[cell]
         for cost in range(costs):
             backed = stay_probability * after[cell, cost]
@@ -968,7 +978,8 @@ def generating_residual(neighbours, weights, stay_probability, policy, growth,
                         values):  # pragma: no cover - compiled
     """``max_s |z (P_pi h)(s) - h(s)| / h(s)`` over the cells ``1 .. n-1`` with finite h."""
     residual = 0.0
-    for cell in range(1, values.shape[0]):
+    for index in range(1, values.shape[0]):
+        cell = np.uint32(index)
         if values[cell] == np.inf:
             continue
         move = policy[cell]
@@ -1004,7 +1015,8 @@ def generating_worklist(neighbours, weights, stay_probability, codes, values, to
     coupled, inverse = _coupling_tables(weights, stay_probability)
     count = values.shape[0]
     waiting = 0
-    for cell in range(1, count):
+    for index in range(1, count):
+        cell = np.uint32(index)
         here = values[cell]
         if here == np.inf:
             continue
@@ -1021,7 +1033,7 @@ def generating_worklist(neighbours, weights, stay_probability, codes, values, to
     updates, backward = 0, False
     while waiting > 0 and updates < max_updates:
         for index in range(1, count):
-            cell = count - index if backward else index
+            cell = np.uint32(count - index if backward else index)
             if not flagged[cell]:
                 continue
             flagged[cell] = False
@@ -1062,7 +1074,8 @@ def supersolution_growth(neighbours, weights, stay_probability, policy, steps, s
     use), that cell's: a scale that fails stops there.
     """
     largest, limit = 0.0, np.exp(-enough)
-    for cell in range(1, steps.shape[0]):
+    for index in range(1, steps.shape[0]):
+        cell = np.uint32(index)
         move = policy[cell]
         here = steps[cell]
         total = stay_probability
@@ -1099,8 +1112,8 @@ def reach_within(neighbours, weights, stay_probability, policy, destination, sta
     num_cells = policy.shape[0]
     if start == destination:
         return 1.0, 0.0, 0
-    active = np.empty(num_cells, dtype=np.int64)
-    following = np.empty(num_cells, dtype=np.int64)
+    active = np.empty(num_cells, dtype=np.uint32)
+    following = np.empty(num_cells, dtype=np.uint32)
     listed = np.zeros(num_cells, dtype=np.bool_)
     bounded = generating.shape[0] == num_cells
     arrived, dropped = 0.0, 0.0

@@ -216,6 +216,16 @@ class GridMDP:
         return self.grid_map.num_cells
 
     @property
+    def unsigned_neighbours(self) -> np.ndarray:
+        """``neighbours`` as uint32, the same memory: the table the compiled kernels read.
+
+        Numba checks every signed index for being negative (to wrap it, as Python does);
+        an unsigned one it uses as it is: 40 % of a sweep's time went on those checks
+        (``kernels``).
+        """
+        return self.neighbours.view(np.uint32)
+
+    @property
     def states(self) -> np.ndarray:
         """The free cell ids, increasing."""
         return np.flatnonzero(self.free)
@@ -326,7 +336,7 @@ class GridMDP:
 
         distances = np.empty(self.num_cells, dtype=np.int64)
         order = np.empty(self.num_cells, dtype=np.int64)
-        count = kernels.bfs_order(self.neighbours, self.free, self.destination, distances,
+        count = kernels.bfs_order(self.unsigned_neighbours, self.free, self.destination, distances,
                                   order)
         if self._distances is None:
             distances.flags.writeable = False

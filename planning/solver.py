@@ -358,7 +358,7 @@ def _kernel_iteration(mdp: GridMDP, weight: float,
     else:
         distances = mdp.distances_to_destination()
         order, values = np.empty(mdp.num_cells, dtype=np.int64), np.empty(mdp.num_cells)
-        count = kernels.dijkstra_order(mdp.neighbours, mdp.free, mdp.destination,
+        count = kernels.dijkstra_order(mdp.unsigned_neighbours, mdp.free, mdp.destination,
                                        tables.weights, tables.stay_probability,
                                        1.0 + entry_cost, progress, values, order)
         order = order[:count]
@@ -437,7 +437,7 @@ class _Numbered:
                 after: np.ndarray) -> _Numbered:
         """The cells ``order`` of ``mdp`` numbered in that order, ``after`` already so."""
         rank = positions(order, mdp.num_cells)
-        return cls(rank, order, renumbered_table(mdp.neighbours, order, rank),
+        return cls(rank, order, renumbered_table(mdp.unsigned_neighbours, order, rank),
                    entry_cost[order], after)
 
     def _window(self, bounds: np.ndarray) -> None:

@@ -314,9 +314,10 @@ def _new_numbering(mdp: GridMDP, policy: np.ndarray,
 
     tables = slip_tables(mdp.transition_model)
     proper = np.empty(mdp.num_cells, dtype=np.bool_)
-    if guide is None or not kernels.descending_cells(mdp.neighbours, tables.weights, policy,
+    grid = mdp.unsigned_neighbours  # the grid's table, as the kernels read it
+    if guide is None or not kernels.descending_cells(grid, tables.weights, policy,
                                                      guide, mdp.destination, proper):
-        kernels.proper_cells(mdp.neighbours, tables.weights, policy, mdp.destination, proper)
+        kernels.proper_cells(grid, tables.weights, policy, mdp.destination, proper)
     if guide is not None:
         cells = np.flatnonzero(proper & (np.arange(mdp.num_cells) != mdp.destination))
         order = np.concatenate(([mdp.destination],
@@ -325,10 +326,10 @@ def _new_numbering(mdp: GridMDP, policy: np.ndarray,
         acting = np.where(proper, policy, -1).astype(np.int8)
         depth = np.empty(mdp.num_cells, dtype=np.int64)
         order = np.empty(mdp.num_cells, dtype=np.int64)
-        count = kernels.policy_order(mdp.neighbours, acting, mdp.destination, depth, order)
+        count = kernels.policy_order(grid, acting, mdp.destination, depth, order)
         order = order[:count]
     rank = positions(order, mdp.num_cells)
-    neighbours = renumbered_table(mdp.neighbours, order, rank)
+    neighbours = renumbered_table(grid, order, rank)
     moves = np.clip(policy[order], 0, 3).astype(np.int8)
     lagged, plain = np.empty(order.size, dtype=np.uint8), np.empty(order.size, dtype=np.uint8)
     for codes, lag in ((lagged, True), (plain, False)):
@@ -337,7 +338,7 @@ def _new_numbering(mdp: GridMDP, policy: np.ndarray,
     bounds = window_bounds(order.size, level_width(mdp.distances_to_destination()))
     return _Numbering(order, rank, neighbours, moves, lagged, plain, tables, bounds,
                       reaches_beyond_windows(neighbours, bounds),
-                      windows_first(mdp.neighbours, mdp.crowded))  # grid order: no copy
+                      windows_first(grid, mdp.crowded))  # grid order: no copy
 
 
 def _kernel_policy_values(mdp: GridMDP, policy: np.ndarray, entry_costs: Sequence[np.ndarray],
@@ -562,7 +563,7 @@ def _kernel_arrival(mdp: GridMDP, policy: np.ndarray, steps: int, origin: int,
         grid_bound = np.full(mdp.num_cells, np.inf)
         grid_bound[numbering.order] = bound
     lower, width, _ = kernels.reach_within(
-        mdp.neighbours, tables.weights, tables.stay_probability,
+        mdp.unsigned_neighbours, tables.weights, tables.stay_probability,
         np.clip(policy.astype(np.int64), 0, 3), mdp.destination, origin, steps,
         _NEGLIGIBLE_MASS, grid_bound, log_growth, ARRIVAL_TOLERANCE,
         np.zeros(mdp.num_cells), np.zeros(mdp.num_cells))
