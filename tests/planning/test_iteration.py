@@ -30,7 +30,9 @@ from navexplain.planning.iteration import (
     WINDOW_PASSES,
     lagged_then_windowed,
     level_width,
+    positions,
     reaches_beyond_windows,
+    renumbered_table,
     slip_tables,
     window_bounds,
 )
@@ -511,3 +513,19 @@ def test_windows_lag_only_where_neighbours_lie_windows_apart(objective, lagged):
     numbering = statistics._numbering(mdp, plan.policy, plan.values)
     assert reaches_beyond_windows(numbering.neighbours, numbering.bounds) == lagged
     assert numbering.lag_beyond == lagged
+
+
+def test_the_kernels_read_unsigned_tables_with_the_grid_s_entries():
+    # Numba checks a signed index for being negative on every read; the tables the
+    # kernels read are unsigned: the grid's a view of its int32 table, a renumbered one
+    # made so, each entry the new number of the cell a move reaches (itself if blocked).
+    mdp = GridMDP(make_map("random", 40, 2))
+    grid = mdp.unsigned_neighbours
+    assert grid.dtype == np.uint32 and np.shares_memory(grid, mdp.neighbours)
+    assert np.array_equal(grid, mdp.neighbours)
+    order = mdp.breadth_first_order()
+    position = positions(order, mdp.num_cells)
+    table = renumbered_table(grid, order, position)
+    assert table.dtype == np.uint32
+    expected = position[mdp.neighbours[order]]
+    assert np.array_equal(table, np.where(expected >= 0, expected, np.arange(order.size)[:, None]))
