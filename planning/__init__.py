@@ -4,6 +4,7 @@ Imports nothing of navexplain's other packages and needs only NumPy.
 """
 
 from navexplain.planning.errors import (
+    ConvergenceError,
     MapError,
     NavexplainError,
     PolicyError,
@@ -48,6 +49,7 @@ __all__ = [
     "Action",
     "Arrival",
     "CellKind",
+    "ConvergenceError",
     "GridMDP",
     "GridMap",
     "MapError",

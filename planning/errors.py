@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 __all__ = [
+    "ConvergenceError",
     "MapError",
     "NavexplainError",
     "PolicyError",
@@ -48,6 +49,15 @@ class UnknownMapError(NavexplainError):
 
 class UnreachableDestinationError(NavexplainError):
     """The destination cannot be reached with probability 1 from the start."""
+
+
+class ConvergenceError(NavexplainError):
+    """The solver's sweeps stopped short of the fixed point; the message says what to try.
+
+    Only on large maps (a direct solve finishes small ones) with slip models far from
+    the paper's and large crowd weights, where the compiled sweeps cycle: raised rather
+    than values whose error bound means nothing.
+    """
 
 
 class PolicyError(NavexplainError):

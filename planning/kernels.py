@@ -26,7 +26,7 @@ loops index by ``cell = np.uint32(index)``. Numba checks every signed index for 
 negative, to wrap it as Python would; an unsigned one it uses as it is (the band map's
 safest solve at 1000x1000: 1.22 -> 0.87-0.91 s, the same updates and values).
 
-Why one module of some 700 lines: these are all the code that Numba compiles, and they
+Why one module of some 1200 lines: these are all the code that Numba compiles, and they
 share small inlined helpers; keeping them together keeps Numba out of every other
 module and gives one place for its on-disk cache (``cache=True``: next to this file in
 ``__pycache__``, or Numba's per-user cache directory where site-packages is read-only).

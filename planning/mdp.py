@@ -220,8 +220,8 @@ class GridMDP:
         """``neighbours`` as uint32, the same memory: the table the compiled kernels read.
 
         Numba checks every signed index for being negative (to wrap it, as Python does);
-        an unsigned one it uses as it is: 40 % of a sweep's time went on those checks
-        (``kernels``).
+        an unsigned one it uses as it is: 40 % of the windowed sweeps' time went on those
+        checks (``kernels``; the lagged sweeps, whose update is dearer, gained nothing).
         """
         return self.neighbours.view(np.uint32)
 

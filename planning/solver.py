@@ -56,7 +56,7 @@ import itertools
 from dataclasses import dataclass
 
 import numpy as np
-from navexplain.planning.errors import PolicyError, UnreachableDestinationError
+from navexplain.planning.errors import ConvergenceError, PolicyError, UnreachableDestinationError
 from navexplain.planning.iteration import (
     ROUND_OFF,
     in_grid_order,
@@ -100,10 +100,12 @@ RESIDUAL_TOLERANCE = 1e-10
 #: floors' windows as many. 1.3 to 2 made no difference there; 1 is the old start.
 START_ABOVE = 1.5
 #: The NumPy path's Jacobi certifications (8 sweeps each) before policy iteration takes
-#: over: the benchmark's map kinds at 10x10 and 31x31 with crowd weights up to 100 took
-#: 9-41 (a maze the most); crowd weights of 10^4 and more 180-1400, or for ever.
-JACOBI_CHECKS = 32
-#: A bound on policy iteration's improvements (it ends far sooner: 1-16 on those maps).
+#: over: the benchmark's map kinds at 10x10 and 31x31 (seeds 0 and 3), every objective,
+#: took 7-45 (random 31x31 safest the most; a 31x31 maze 40-41); crowd weights of 10^4
+#: and more 180-1400, or for ever.
+JACOBI_CHECKS = 64
+#: A bound on policy iteration's improvements (random 20x20 to 34x34 maps with crowd
+#: weights of 10^4 to 10^8: at most 17 with the repair of ``_policy_iteration``).
 MAX_POLICY_ITERATIONS = 1000
 _NO_ACTION = -1
 
@@ -170,6 +172,9 @@ def solve(mdp: GridMDP, objective: Objective | str, crowd_weight: float | None =
 
     Raises:
         UnreachableDestinationError: when the start cannot reach the destination.
+        ConvergenceError: when the compiled sweeps cycle short of the fixed point on a
+            map too large for a direct solve (slip models far from the paper's, with
+            large crowd weights; see ``_unconverged``).
     """
     objective = Objective.parse(objective) if isinstance(objective, str) else objective
     weight = objective.default_crowd_weight if crowd_weight is None else float(crowd_weight)
@@ -291,14 +296,21 @@ def _policy_iteration(mdp: GridMDP, weight: float, tolerance: float,
     For small maps whose Jacobi sweeps crawl: with large crowd weights the optimal
     policy waits between cells for a slip that avoids a crowd, and the sweeps' error
     there falls by a factor near 1 per sweep (a 31x31 random map, crowd weight 10^6:
-    76 s of sweeps; 14 evaluations here, 0.2 s). Evaluation: ``policy_values`` (a
-    dense LU below ``DENSE_LIMIT`` states). Cells the policy does not lead to the
-    destination with probability 1 take their breadth-first move instead (it reaches a
-    cell one move nearer with positive probability, so the new policy is proper); from
-    a proper policy every improvement is proper (SSP, every step costing at least 1).
-    Improvement: a cell changes its move only where another is better by more than
-    half the tolerance or the round-off of its value, so the iteration ends (no cycles
-    between moves tied to round-off), and the final residual is at most that.
+    76 s of sweeps; 14 evaluations here, 0.2 s); and where the compiled sweeps cycle
+    short of the fixed point (``_unconverged``). Evaluation: ``policy_values`` (a dense
+    LU; at most ``DENSE_LIMIT`` states). Cells whose evaluation cannot be the
+    policy's cost take their breadth-first move instead (it reaches a cell one move
+    nearer with positive probability, so the new policy is proper): those the policy
+    does not lead to the destination with probability 1 (``inf``), and those below
+    their breadth-first distance, which every policy's cost is at least (each step
+    costs 1 or more), where the system was too near singular for the LU: a greedy
+    policy from the sweeps that nearly never leaves some cells (cond 7e16 on a 30x30
+    map at crowd weight 2e7: values of -3.6e16, and 135 evaluations without this
+    repair, 17 with it). From a proper policy every improvement is proper (SSP, every
+    step costing at least 1). Improvement: a cell changes its move only where another is
+    better by more than half the tolerance or the round-off of its value, so no cycle
+    between moves tied to round-off; the residual returned is the one reached, at most
+    that margin when the evaluations are exact.
     """
     distances = mdp.distances_to_destination()
     reachable = distances >= 0
@@ -309,7 +321,7 @@ def _policy_iteration(mdp: GridMDP, weight: float, tolerance: float,
     nearer = np.argmax(distances[mdp.neighbours] == distances[:, None] - 1, axis=1)
     for _ in range(MAX_POLICY_ITERATIONS):
         values = policy_values(mdp, policy, step_cost, kernel=False)
-        stuck = reachable & ~np.isfinite(values)
+        stuck = reachable & ~(np.isfinite(values) & (values >= distances))
         if stuck.any():
             policy[stuck] = nearer[stuck]
             values = policy_values(mdp, policy, step_cost, kernel=False)
@@ -411,7 +423,34 @@ def _kernel_iteration(mdp: GridMDP, weight: float,
     bellman_residual(q_values)  # the same residual, now with the Q-values (grid order)
     q_values[mdp.destination] = 0.0
     values = in_grid_order(np.append(numbered.after - numbered.cost, np.inf), numbered.rank)
+    if residual > tolerance and not _at_round_off(residual, numbered.after - numbered.cost):
+        return _unconverged(mdp, weight, tolerance, residual, values, q_values)
     return values, q_values, float(residual)
+
+
+def _unconverged(mdp: GridMDP, weight: float, tolerance: float, residual: float,
+                 values: np.ndarray,
+                 q_values: np.ndarray) -> tuple[np.ndarray, np.ndarray, float]:
+    """Where the compiled sweeps cycled short of the fixed point: exact, or an error.
+
+    Seen with slip models far from the paper's and large crowd weights: the band map at
+    32x32 with the paper's slips and a crowd weight of 2e7 (values of 8.5e7; residuals
+    cycling through 7.6-9.7 for ``MAX_WINDOWED_PASSES`` passes, the start's value 19721
+    against 47807), and at 60x60 and more with success 0.34 and back slips as likely as
+    side ones at 10^5. Below ``DENSE_LIMIT`` states policy iteration finishes from the
+    sweeps' greedy policy, its evaluations direct solves; above, policy iteration on
+    the compiled evaluations stalled too (they stop at 3e-6 relative there), so the
+    solver says so rather than return values whose error bound means nothing.
+    """
+    reachable = np.isfinite(values)
+    if np.count_nonzero(reachable) <= DENSE_LIMIT:
+        return _policy_iteration(mdp, weight, tolerance, _greedy(mdp, q_values, reachable))
+    raise ConvergenceError(
+        f"the plan did not converge on {mdp.grid_map.name} ({mdp.grid_map.num_rows}x"
+        f"{mdp.grid_map.num_cols}) with crowd weight {weight:g} and slips "
+        f"{mdp.transition_model}: its sweeps cycle at a Bellman residual of {residual:.3g} "
+        f"(wanted {tolerance:g}); lower the crowd weight, use a slip model nearer the "
+        f"paper's, or solve with kernel=False (exact, but slow on large maps)")
 
 
 class _Numbered:

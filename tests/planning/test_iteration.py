@@ -262,10 +262,7 @@ def test_the_bellman_residual_of_equal_slips_is_that_of_the_four_moves(kind):
     order = np.concatenate(([mdp.destination],
                             np.flatnonzero(reached & (np.arange(mdp.num_cells)
                                                       != mdp.destination))))
-    rank = np.full(mdp.num_cells, -1, dtype=np.int32)
-    rank[order] = np.arange(order.size, dtype=np.int32)
-    neighbours = np.empty((order.size, 4), dtype=np.int32)
-    kernels.renumbered_neighbours(mdp.neighbours, order, rank, neighbours)
+    neighbours = renumbered_table(mdp.unsigned_neighbours, order, positions(order, mdp.num_cells))
     cost = plan.crowd_weight * mdp.crowded[order]
     noise = np.random.default_rng(3).uniform(0.97, 1.03, order.size)
     after = plan.values[order] * noise + cost
@@ -290,15 +287,15 @@ def test_irregular_cells_are_counted_up_to_the_limit():
     # makes its 4 neighbours irregular (their neighbours differ in cost), not itself.
     mdp = GridMDP(make_map("open", 5))
     costs = np.zeros(25)
-    assert kernels.irregular_cells(mdp.neighbours, costs, 100) == 16
+    assert kernels.irregular_cells(mdp.unsigned_neighbours, costs, 100) == 16
     costs[12] = 1.0
-    assert kernels.irregular_cells(mdp.neighbours, costs, 100) == 20
-    assert kernels.irregular_cells(mdp.neighbours, costs, 3) == 4  # stops past 3
+    assert kernels.irregular_cells(mdp.unsigned_neighbours, costs, 100) == 20
+    assert kernels.irregular_cells(mdp.unsigned_neighbours, costs, 3) == 4  # stops past 3
 
 
 def test_a_neighbour_beyond_is_one_numbered_more_than_the_length_on():
     # Row by row, a cell's south neighbour is numbered 5 on: beyond 4, not beyond 5.
-    neighbours = GridMDP(make_map("open", 5)).neighbours
+    neighbours = GridMDP(make_map("open", 5)).unsigned_neighbours
     assert kernels.numbered_beyond(neighbours, 4)
     assert not kernels.numbered_beyond(neighbours, 5)
     assert reaches_beyond_windows(neighbours, window_bounds(25, 1.0, levels=4)) is True

@@ -25,6 +25,7 @@ from hypothesis import strategies as st
 from navexplain.planning import (
     Action,
     CellKind,
+    ConvergenceError,
     GridMap,
     GridMDP,
     Objective,
@@ -159,7 +160,7 @@ def _relaxed_search(search, mdp: GridMDP, crowd_weight: float) -> tuple[np.ndarr
     costs = np.full(mdp.num_cells, np.inf)
     costs[mdp.destination] = 0.0
     order = np.empty(mdp.num_cells, dtype=np.int64)
-    arguments = (mdp.neighbours, mdp.free, mdp.destination, tables.weights,
+    arguments = (mdp.unsigned_neighbours, mdp.free, mdp.destination, tables.weights,
                  tables.stay_probability, step_cost, progress)
     if search == "_dial_search":
         width = step_cost[mdp.free].min() / progress
@@ -354,8 +355,8 @@ def test_values_too_large_for_the_tolerance_stop_at_round_off(kernel, crowd_weig
 
 def test_large_crowd_weights_on_a_small_map_agree_with_the_compiled_solver():
     # Crowd weight 10^6 on a 31x31 random map: the optimal policy waits for slips that
-    # avoid the crowds, where Jacobi sweeps crawl (76 s of them, 0.2 s with policy
-    # iteration after JACOBI_CHECKS certifications; 76 s without it).
+    # avoid the crowds, where Jacobi sweeps crawl (76 s of them; 0.3 s with policy
+    # iteration after JACOBI_CHECKS certifications).
     mdp = GridMDP(make_map("random", 31, 3))
     plan = solve(mdp, Objective.BALANCED, 1e6, kernel=False)
     compiled = solve(mdp, Objective.BALANCED, 1e6, kernel=True)
@@ -392,3 +393,44 @@ def test_policy_iteration_from_the_breadth_first_policy_reaches_the_optimum(kind
     assert residual <= RESIDUAL_TOLERANCE
     assert values[reachable] == pytest.approx(reference.values[reachable], rel=1e-9)
     assert np.array_equal(solver._greedy(mdp, q_values, reachable), reference.policy)
+
+
+def test_compiled_sweeps_that_cycle_on_a_small_map_finish_by_policy_iteration():
+    # The band map at 32x32 (1024 cells: the compiled path) with a crowd weight of 2e7:
+    # the windowed sweeps cycled at a residual of 7.6-9.7 and returned the start's value
+    # at 19721 against 47807, with an error bound of -1.15.
+    mdp = GridMDP(make_map("band", 32, 573))
+    plan = solve(mdp, Objective.BALANCED, 2e7)
+    exact = solve(mdp, Objective.BALANCED, 2e7, kernel=False)
+    reachable = np.isfinite(exact.values)
+    assert 0.0 < plan.error_bound < 1e-6
+    assert plan.values[reachable] == pytest.approx(exact.values[reachable],
+                                                   rel=plan.error_bound + exact.error_bound)
+    assert np.array_equal(plan.policy, exact.policy)
+
+
+def test_compiled_sweeps_that_cycle_on_a_large_map_raise_rather_than_mislead():
+    # Success 0.34, back slips as likely as side ones, crowd weight 10^5, 3600 cells
+    # (beyond a direct solve): the sweeps cycle at a residual of about 24.
+    mdp = GridMDP(make_map("band", 60, 1), TransitionModel(0.34, 0, 1, 1, 1))
+    with pytest.raises(ConvergenceError, match=r"did not converge on band-60 .* kernel=False"):
+        solve(mdp, Objective.BALANCED, 1e5)
+
+
+def test_policy_iteration_repairs_evaluations_too_near_singular_to_be_costs(monkeypatch):
+    # Crowd weight 2e7 on a 30x30 random map: the sweeps' greedy policy nearly never
+    # leaves some cells (cond 7e16), and its LU gave values of -3.6e16, below any cost;
+    # taken as costs they led the improvements astray for 135 evaluations.
+    evaluations = []
+    evaluate = solver.policy_values
+    monkeypatch.setattr(solver, "policy_values",
+                        lambda *args, **kwargs: evaluations.append(1) or evaluate(*args, **kwargs))
+    mdp = GridMDP(make_map("random", 30, 314))
+    plan = solve(mdp, Objective.BALANCED, 2e7, kernel=False)
+    reachable = np.isfinite(plan.values)
+    assert len(evaluations) <= 30
+    assert np.all(plan.values[reachable] >= mdp.distances_to_destination()[reachable])
+    backed = mdp.bellman_backup(np.where(reachable, plan.values, 0.0), 2e7)
+    inside = reachable.copy()
+    inside[mdp.destination] = False
+    assert backed[inside].min(axis=1) == pytest.approx(plan.values[inside], rel=1e-9)

@@ -143,7 +143,7 @@ def test_the_coupling_codes_lag_later_neighbours_unless_too_much_would_stay():
     # east, the later neighbour would carry 0.8 more: only the walls couple.
     north, south, east = (1 << MOVES.index(a) for a in (Action.NORTH, Action.SOUTH, Action.EAST))
     neighbours = np.array(  # columns in MOVES order: north, south, east, west
-        [[0, 0, 1, 0], [1, 1, 2, 0], [2, 2, 2, 1]], dtype=np.int32)
+        [[0, 0, 1, 0], [1, 1, 2, 0], [2, 2, 2, 1]], dtype=np.uint32)
     tables = slip_tables(TransitionModel())
     for move, lagged_mask in ((MOVES.index(Action.WEST), north | south | east),
                               (MOVES.index(Action.EAST), north | south)):
@@ -166,21 +166,21 @@ def test_a_policy_that_descends_its_guide_is_proper_where_it_acts(kind):
     plan = solve(mdp, Objective.SAFEST, kernel=True)
     weights = slip_tables(mdp.transition_model).weights
     searched = np.empty(mdp.num_cells, dtype=np.bool_)
-    kernels.proper_cells(mdp.neighbours, weights, plan.policy, mdp.destination, searched)
+    kernels.proper_cells(mdp.unsigned_neighbours, weights, plan.policy, mdp.destination, searched)
     descended = np.empty(mdp.num_cells, dtype=np.bool_)
-    assert kernels.descending_cells(mdp.neighbours, weights, plan.policy, plan.values,
+    assert kernels.descending_cells(mdp.unsigned_neighbours, weights, plan.policy, plan.values,
                                     mdp.destination, descended)
     assert np.array_equal(descended, searched) and searched.sum() > mdp.num_cells // 3
     turned = plan.policy.copy()
     cell = nominal_route(mdp, plan.policy)[1].cell
     turned[cell] = int(Action(int(turned[cell])).back)
     untouched = np.zeros(mdp.num_cells, dtype=np.bool_)
-    assert not kernels.descending_cells(mdp.neighbours, weights, turned, plan.values,
+    assert not kernels.descending_cells(mdp.unsigned_neighbours, weights, turned, plan.values,
                                         mdp.destination, untouched)
     assert not untouched.any()
     dropped = plan.policy.copy()  # a cell on the route without an action: a dead end
     dropped[cell] = -1
-    assert not kernels.descending_cells(mdp.neighbours, weights, dropped, plan.values,
+    assert not kernels.descending_cells(mdp.unsigned_neighbours, weights, dropped, plan.values,
                                         mdp.destination, untouched)
     guided = policy_values(mdp, turned, np.ones(mdp.num_cells), kernel=True,
                            guide=plan.values)
