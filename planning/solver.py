@@ -58,6 +58,7 @@ from dataclasses import dataclass
 import numpy as np
 from navexplain.planning.errors import ConvergenceError, PolicyError, UnreachableDestinationError
 from navexplain.planning.iteration import (
+    MAX_WINDOWED_PASSES,
     ROUND_OFF,
     in_grid_order,
     lagged_then_windowed,
@@ -253,9 +254,7 @@ def _numpy_iteration(mdp: GridMDP, weight: float,
     """
     distances = mdp.distances_to_destination()
     reachable = _reachable(mdp, distances >= 0)
-    inside = reachable.copy()
-    inside[mdp.destination] = False
-    cells = np.flatnonzero(inside)
+    cells = _interior(mdp, reachable)
     entry_cost = weight * mdp.crowded
     # Per (cell, move): the probability of ending in the cell itself, and the other targets.
     targets = [(cells_of[cells], probability) for cells_of, probability in mdp.slip_targets()]
@@ -268,7 +267,7 @@ def _numpy_iteration(mdp: GridMDP, weight: float,
     values = np.where(reachable, distances.astype(np.float64), 0.0)
     last = np.inf  # the last certification's residual
     # Policy iteration only where its evaluations are direct solves (``DENSE_LIMIT``).
-    checks = range(JACOBI_CHECKS) if cells.size < DENSE_LIMIT else itertools.count()
+    checks = range(JACOBI_CHECKS) if cells.size <= DENSE_LIMIT else itertools.count()
     for _ in checks:
         after = values + entry_cost
         for _ in range(8):  # sweeps between certifications (each certification is a backup)
@@ -282,7 +281,8 @@ def _numpy_iteration(mdp: GridMDP, weight: float,
         residual = _residual(values, q_values, cells)
         # Or once it no longer falls at round-off: with a crowd weight of 10^6 the values
         # reach 10^7, whose round-off alone is 2e-9 (the sweeps went on for ever).
-        if residual <= tolerance or (_at_round_off(residual, values[cells]) and residual >= last):
+        at_round_off = residual <= ROUND_OFF * float(values[cells].max(initial=0.0))
+        if residual <= tolerance or (at_round_off and residual >= last):
             values[~reachable] = np.inf
             return values, q_values, residual
         last = residual
@@ -314,9 +314,7 @@ def _policy_iteration(mdp: GridMDP, weight: float, tolerance: float,
     """
     distances = mdp.distances_to_destination()
     reachable = distances >= 0
-    inside = reachable.copy()
-    inside[mdp.destination] = False
-    cells = np.flatnonzero(inside)
+    cells = _interior(mdp, reachable)
     step_cost = 1.0 + weight * mdp.crowded
     nearer = np.argmax(distances[mdp.neighbours] == distances[:, None] - 1, axis=1)
     for _ in range(MAX_POLICY_ITERATIONS):
@@ -335,14 +333,16 @@ def _policy_iteration(mdp: GridMDP, weight: float, tolerance: float,
     return values, q_values, _residual(values, q_values, cells)
 
 
+def _interior(mdp: GridMDP, reachable: np.ndarray) -> np.ndarray:
+    """The reachable cells but the destination, increasing: the states that act."""
+    inside = reachable.copy()
+    inside[mdp.destination] = False
+    return np.flatnonzero(inside)
+
+
 def _residual(values: np.ndarray, q_values: np.ndarray, cells: np.ndarray) -> float:
     """The Bellman residual ``max |min_a Q(s, a) - V(s)|`` over ``cells``."""
     return float(np.abs(q_values[cells].min(axis=1) - values[cells]).max(initial=0.0))
-
-
-def _at_round_off(residual: float, values: np.ndarray) -> bool:
-    """Whether ``residual`` is within the round-off of the largest of ``values``."""
-    return residual <= ROUND_OFF * float(values.max(initial=0.0))
 
 
 def _kernel_iteration(mdp: GridMDP, weight: float,
@@ -391,8 +391,11 @@ def _kernel_iteration(mdp: GridMDP, weight: float,
             kernels.optimal_sweeps(n.neighbours, tables.weights, tables.stay_probability,
                                    n.cost, n.after, change_tolerance, max_sweeps)
 
+    windowed_calls = 0  # all MAX_WINDOWED_PASSES of them: the windows never settled
+
     def windowed(change_tolerance: float, max_passes: int) -> None:
-        nonlocal numbered
+        nonlocal numbered, windowed_calls
+        windowed_calls += 1
         if numbered.bounds is None:  # the lagged sweeps are done: order by their values
             numbered = numbered.renumbered(level_width(distances))
         kernels.windowed_sweeps(numbered.neighbours, tables.weights, tables.stay_probability,
@@ -423,7 +426,7 @@ def _kernel_iteration(mdp: GridMDP, weight: float,
     bellman_residual(q_values)  # the same residual, now with the Q-values (grid order)
     q_values[mdp.destination] = 0.0
     values = in_grid_order(np.append(numbered.after - numbered.cost, np.inf), numbered.rank)
-    if residual > tolerance and not _at_round_off(residual, numbered.after - numbered.cost):
+    if residual > tolerance and windowed_calls >= MAX_WINDOWED_PASSES:
         return _unconverged(mdp, weight, tolerance, residual, values, q_values)
     return values, q_values, float(residual)
 
@@ -443,7 +446,7 @@ def _unconverged(mdp: GridMDP, weight: float, tolerance: float, residual: float,
     solver says so rather than return values whose error bound means nothing.
     """
     reachable = np.isfinite(values)
-    if np.count_nonzero(reachable) <= DENSE_LIMIT:
+    if _interior(mdp, reachable).size <= DENSE_LIMIT:
         return _policy_iteration(mdp, weight, tolerance, _greedy(mdp, q_values, reachable))
     raise ConvergenceError(
         f"the plan did not converge on {mdp.grid_map.name} ({mdp.grid_map.num_rows}x"
